@@ -30,8 +30,15 @@ import platform
 import time
 from pathlib import Path
 
-import diffrax
-import jax
+from rotorjax._xla import apply_fast_compile_flags, apply_safe_cpu_flags
+
+# Before JAX starts: the gtsv deadlock guard and the fast-compile flags (run times are what is
+# compared; compile is reported apart).
+apply_safe_cpu_flags()
+apply_fast_compile_flags()
+
+import diffrax  # noqa: E402
+import jax  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
 

@@ -97,6 +97,27 @@ def test_normalised_l1_is_invariant_and_signed(system, conditions):
 # Optimisation: a 1-parameter problem with a brute-force answer
 
 
+def test_scan_survives_a_speed_without_equilibrium(system):
+    """At preload 0.8 and L/D 0.7 this journal has no equilibrium inside the clearance at the
+    lowest scan speed (20 rad/s). The scan restarts from a fresh guess at the next speed instead of
+    carrying the failed iterate: before, every later speed failed too and the design was reported
+    "stable throughout" (Ω_th = NaN), which hid the optimum from a grid search. Where no crossing
+    exists and some speeds have no equilibrium, the status says so."""
+    from rotorjax.analysis import threshold_speed
+    from rotorjax.analysis._threshold import FOUND, NO_EQUILIBRIUM
+
+    s = design.slenderness().set(design.preload().set(system, 0.8), 0.7)
+    th = threshold_speed(s, OMEGA_RANGE, n_scan=N_SCAN, throw=False)
+    g = np.asarray(th.scan_growth)
+    assert not np.isfinite(g[0]) and np.all(np.isfinite(g[2:])), g
+    assert int(th.status) == FOUND, th.message
+    assert 5000.0 < float(th.omega_th) < 20000.0
+    low = threshold_speed(s, (20.0, 500.0), n_scan=N_SCAN, throw=False)
+    assert int(low.status) == NO_EQUILIBRIUM, low.message
+    with pytest.raises(ValueError, match=r"could not be found at some scan speeds.*no equilibrium at Ω = 20,"):
+        threshold_speed(s, (20.0, 500.0), n_scan=N_SCAN)
+
+
 @pytest.fixture(scope="module")
 def preload_grid(system, conditions):
     """Ω_th and h_min(0.8 Ω_th0) on a dense preload grid (spacing 0.0125)."""

@@ -5,7 +5,8 @@ References:
 - the Hopf normal form with a quintic term, ż = (μ + iω)z + z|z|² − z|z|⁴ (as x = Re z, y = Im z):
   circles r with μ = r⁴ − r², period 2π/ω, non-trivial multiplier exp(2r²(1 − 2r²)·2π/ω), a fold
   of cycles at μ = −1/4, r = 1/√2; the small cycle (r² < 1/2) unstable, the large one stable;
-- the Jeffcott rotor (K̄ = 1, Γ = 0.5) on short (Ocvirk) bearings, subcritical (Ω_th ≈ 409 rad/s):
+- the Jeffcott rotor (K̄ = 1, Γ = 0.3) on short (Ocvirk) bearings, subcritical (Ω_th ≈ 425 rad/s,
+  a fold of cycles at ≈ 0.884 Ω_th):
   the normal-form amplitude (Eqs. 38–42) as Ω → Ω_th, and diffrax transients (brute force) started
   inside and outside the computed envelope.
 Compiled solves are shared through module-scoped fixtures.
@@ -63,14 +64,14 @@ def quintic_branch(small_cycle):
 
 @pytest.fixture(scope="module")
 def short_hopf():
-    s = jeffcott_from_groups(gamma=0.5, stiffness_bar=1.0, bearing_type=ShortBearing, grid=None)
+    s = jeffcott_from_groups(gamma=0.3, stiffness_bar=1.0, bearing_type=ShortBearing, grid=None)
     return hopf(s, (20.0, 20000.0), n_scan=40)
 
 
 @pytest.fixture(scope="module")
 def short_branch(short_hopf):
     w = float(short_hopf.omega_th)
-    return continue_cycles(short_hopf.system, short_hopf, (0.5 * w, 1.5 * w), max_points=9)
+    return continue_cycles(short_hopf.system, short_hopf, (0.5 * w, 1.5 * w), max_points=12)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -217,15 +218,16 @@ def test_branch_matches_hopf_prediction_near_threshold(short_hopf, short_branch)
 
 @pytest.mark.slow
 def test_envelope_against_transients(short_hopf, short_branch):
-    """Transients from 0.9× and 1.1× the envelope's orbit (about the equilibrium) at a speed
-    between Ω_fold and Ω_th decay and grow."""
+    """Transients from 0.9× and 1.1× the envelope's orbit (about the equilibrium) at Ω = 0.95·Ω_th
+    decay and grow."""
     h, b = short_hopf, short_branch
     env = stability_envelope(b)
     w = float(h.omega_th)
     assert env.exists and env.omega_fold is not None
     print(f"\nΩ_fold/Ω_th = {env.omega_fold / w:.4f}, {env.message}")
-    # this design folds at ≈ 0.951 Ω_th, so 0.95 Ω_th lies below the fold: test at the middle
-    omega = 0.5 * (env.omega_fold + w)
+    # this design folds at ≈ 0.884 Ω_th, so the unstable cycle exists at 0.95 Ω_th
+    assert env.omega_fold < 0.95 * w
+    omega = 0.95 * w
     k = int(np.argmin(np.abs(b.omega - omega) + 1e9 * b.stable))
     o = periodic_orbit(h.system, omega, b.orbits[k])
     assert not o.stable

@@ -162,9 +162,18 @@ def equilibrium_branch(
 
 @eqx.filter_jit
 def _branch(system, omegas, q0, solver, max_steps):
-    def step(q, om):
-        q1, res, steps, ok, _ = _solve(system, om, q, solver, max_steps)
-        return q1, (q1, res, steps, ok)
+    """Natural continuation along `omegas`. A speed whose solve failed (no equilibrium inside the
+    clearance, e.g. a heavily loaded journal at a very low speed, or Newton not converged) does not
+    poison the rest: the next speed starts again from `equilibrium_guess` instead of the failed
+    iterate."""
 
-    _, out = jax.lax.scan(step, q0, omegas)
+    def step(carry, om):
+        q, ok_prev = carry
+        start = jax.lax.cond(
+            ok_prev, lambda: q, lambda: equilibrium_guess(system, om).astype(q.dtype)
+        )
+        q1, res, steps, ok, _ = _solve(system, om, start, solver, max_steps)
+        return (q1, ok), (q1, res, steps, ok)
+
+    _, out = jax.lax.scan(step, (q0, jnp.asarray(True)), omegas)
     return out

@@ -5,6 +5,7 @@ from __future__ import annotations
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 import optimistix as optx
 from jaxtyping import Array
 
@@ -15,11 +16,15 @@ from ._equilibrium import _branch, equilibrium_guess
 from ._stability import jacobian
 
 FOUND, NO_CROSSING, UNSTABLE_AT_START, NOT_CONVERGED = 0, 1, 2, 3
+NO_EQUILIBRIUM = 5  # (4 is the sweep's NORMAL_FORM_FAILED)
 STATUS_MESSAGES = {
     FOUND: "Hopf point found",
     NO_CROSSING: "no Hopf crossing in the speed range: the equilibrium is stable throughout",
     UNSTABLE_AT_START: "no Hopf crossing in the speed range: the equilibrium is already unstable at its lower end",
     NOT_CONVERGED: "the extended Hopf-point system did not converge (Newton)",
+    NO_EQUILIBRIUM: "no Hopf crossing found, but the equilibrium could not be found at some scan "
+    "speeds (the journal reaches the bearing shell, or Newton failed), so stability there is "
+    "unknown: raise the lower end of omega_range or check the load",
 }
 
 
@@ -30,7 +35,8 @@ class ThresholdResult(eqx.Module):
       `whirl_ratio` = ω0/Ω_th.
     - `q`: the equilibrium at Ω_th; `eigenvector` v (complex, J v = iω0 v, normalised by c·v = 1
       with c from the scan's eigenvector).
-    - `status`: `FOUND`, `NO_CROSSING`, `UNSTABLE_AT_START` or `NOT_CONVERGED`; `found`; `message`.
+    - `status`: `FOUND`, `NO_CROSSING`, `UNSTABLE_AT_START`, `NOT_CONVERGED` or `NO_EQUILIBRIUM`;
+      `found`; `message`.
       When not found, `omega_th` and `omega0` are NaN: read `found` (or use `throw=True`).
     - `scan_omegas`, `scan_growth`: the scan used to bracket the crossing (max Re λ of the
       oscillatory modes at each speed) [rad/s, 1/s].
@@ -130,6 +136,7 @@ def _threshold(system, lo, hi, n_scan, eq_solver, solver, max_steps, max_whirl_r
     jacs = jax.vmap(lambda q, w: jacobian(sys_s, q, w))(qs, omegas)
     growth, vecs, lams = jax.vmap(_growth, in_axes=(0, 0, None))(jacs, omegas, max_whirl_ratio)
     growth = jnp.where(oks, growth, jnp.nan)
+    # A bracket needs an equilibrium at both ends (NaN compares False).
     cross = (growth[:-1] < 0) & (growth[1:] >= 0)
     k = jnp.argmax(cross)
     any_cross = jnp.any(cross)
@@ -165,7 +172,11 @@ def _threshold(system, lo, hi, n_scan, eq_solver, solver, max_steps, max_whirl_r
     status = jnp.where(
         any_cross,
         jnp.where(ok, FOUND, NOT_CONVERGED),
-        jnp.where(start_unstable, UNSTABLE_AT_START, NO_CROSSING),
+        jnp.where(
+            jnp.all(oks),
+            jnp.where(start_unstable, UNSTABLE_AT_START, NO_CROSSING),
+            NO_EQUILIBRIUM,
+        ),
     )
     found = status == FOUND
     return ThresholdResult(
@@ -228,9 +239,15 @@ def threshold_speed(
         if v.is_concrete(out.status):
             if int(out.status) != FOUND:
                 g = out.scan_growth
+                extra = ""
+                if int(out.status) == NO_EQUILIBRIUM:
+                    bad = np.asarray(out.scan_omegas)[~np.isfinite(np.asarray(g))]
+                    extra = "; no equilibrium at Ω = " + ", ".join(f"{w:.6g}" for w in bad[:6])
+                    extra += " …" if bad.size > 6 else ""
+                    extra += " rad/s"
                 raise ValueError(
                     f"threshold_speed: {out.message} (omega_range = ({float(lo):.6g}, {float(hi):.6g}) rad/s; "
-                    f"max Re λ = {float(g[0]):.4g} 1/s at the lower end and {float(g[-1]):.4g} 1/s at the upper end)"
+                    f"max Re λ = {float(g[0]):.4g} 1/s at the lower end and {float(g[-1]):.4g} 1/s at the upper end{extra})"
                 )
         else:
             om = v.check(
