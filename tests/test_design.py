@@ -114,7 +114,9 @@ def test_scan_survives_a_speed_without_equilibrium(system):
     assert 5000.0 < float(th.omega_th) < 20000.0
     low = threshold_speed(s, (20.0, 500.0), n_scan=N_SCAN, throw=False)
     assert int(low.status) == NO_EQUILIBRIUM, low.message
-    with pytest.raises(ValueError, match=r"could not be found at some scan speeds.*no equilibrium at Ω = 20,"):
+    with pytest.raises(
+        ValueError, match=r"could not be found at some scan speeds.*no equilibrium at Ω = 20,"
+    ):
         threshold_speed(s, (20.0, 500.0), n_scan=N_SCAN)
 
 

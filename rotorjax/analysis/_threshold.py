@@ -246,8 +246,9 @@ def threshold_speed(
                     extra += " …" if bad.size > 6 else ""
                     extra += " rad/s"
                 raise ValueError(
-                    f"threshold_speed: {out.message} (omega_range = ({float(lo):.6g}, {float(hi):.6g}) rad/s; "
-                    f"max Re λ = {float(g[0]):.4g} 1/s at the lower end and {float(g[-1]):.4g} 1/s at the upper end{extra})"
+                    f"threshold_speed: {out.message} (omega_range = ({float(lo):.6g}, "
+                    f"{float(hi):.6g}) rad/s; max Re λ = {float(g[0]):.4g} 1/s at the lower end "
+                    f"and {float(g[-1]):.4g} 1/s at the upper end{extra})"
                 )
         else:
             om = v.check(
