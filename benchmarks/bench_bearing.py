@@ -9,7 +9,9 @@ on, compile time excluded from the timings and reported apart.
 
 1. separable vs dense: the production separable solve against `solver="reference"` (the same
    discrete 2-D Reynolds operator, dense lineax LU), one force evaluation, lemon bore, 16×64,
-   a generic state with squeeze velocity. Target ≥ 500×; also their relative difference.
+   a generic state with squeeze velocity. Target ≥ 500×; also their relative difference. Timed
+   two ways: one jitted call per force (1), and per state inside one jitted `lax.map` over
+   distinct states (1b: the cost inside a compiled analysis, without per-call dispatch).
 2. force + 8 coefficients (K = −∂F/∂(x,y), C = −∂F/∂(vx,vy) by `jax.jacfwd`, one jitted function)
    against ROSS, run in ROSS's own environments by `ross_peer.py` (build them with
    `bash benchmarks/setup_ross.sh`; without them this part is skipped):
@@ -133,12 +135,31 @@ def bench_separable_vs_reference(repeats):
     args = tuple(jnp.asarray(s) for s in STATE) + (jnp.asarray(OMEGA),)
     sep = jax.jit(lambda b, *a: jnp.stack(b.force(*a)))
     ref = jax.jit(lambda b, *a: jnp.stack(b.force(*a, solver="reference")))
-    sep_c, sep_compile = compile_timed(sep, b, *args)
-    ref_c, ref_compile = compile_timed(ref, b, *args)
-    f_sep = np.asarray(sep_c(b, *args))
-    f_ref = np.asarray(ref_c(b, *args))
-    t_sep, t_ref, ratio = time_paired(
-        lambda: sep_c(b, *args), lambda: ref_c(b, *args), repeats=repeats
+    _, sep_compile = compile_timed(sep, b, *args)
+    _, ref_compile = compile_timed(ref, b, *args)
+    # Timed through the jitted functions (jax's C++ dispatch, as every analysis calls them), not
+    # the AOT `Compiled` objects, whose Python-side call adds ~50 µs per call.
+    f_sep = np.asarray(sep(b, *args))
+    f_ref = np.asarray(ref(b, *args))
+    t_sep, t_ref, ratio = time_paired(lambda: sep(b, *args), lambda: ref(b, *args), repeats=repeats)
+    # Per evaluation inside one compiled program (a jitted `lax.map` over distinct states, as in
+    # a transient, a scan or a Newton loop): the computation without per-call dispatch.
+    k_sep, k_ref = 256, 4
+    xs_sep = jnp.linspace(0.10, 0.20, k_sep) * C
+    xs_ref = jnp.linspace(0.10, 0.20, k_ref) * C
+    rest = args[1:]
+
+    def looped(solver):
+        def run(b, xs, *rest):
+            return jax.lax.map(lambda x: jnp.stack(b.force(x, *rest, solver=solver)), xs)
+
+        return jax.jit(run)
+
+    sep_l, ref_l = looped("separable"), looped("reference")
+    _block(sep_l(b, xs_sep, *rest))
+    _block(ref_l(b, xs_ref, *rest))
+    t_sep_l, t_ref_l, _ = time_paired(
+        lambda: sep_l(b, xs_sep, *rest), lambda: ref_l(b, xs_ref, *rest), repeats=repeats
     )
     return dict(
         bearing="LemonBoreBearing(preload=0.5), grid=(16, 64)",
@@ -149,6 +170,12 @@ def bench_separable_vs_reference(repeats):
         separable_s=t_sep,
         reference_s=t_ref,
         speedup=ratio,  # median of per-repeat ratios (interleaved), not the ratio of medians
+        in_loop=dict(
+            separable_s=t_sep_l / k_sep,
+            reference_s=t_ref_l / k_ref,
+            speedup=(t_ref_l / k_ref) / (t_sep_l / k_sep),
+            states=dict(separable=k_sep, reference=k_ref),
+        ),
         target=500.0,
         compile_s=dict(separable=sep_compile, reference=ref_compile),
     )
@@ -189,13 +216,13 @@ def bench_rotorjax_fkc(b, repeats):
     fkc = force_and_coefficients_fn()
     s = jnp.asarray([EX * C, EY * C, 0.0, 0.0])
     om = jnp.asarray(OMEGA)
-    compiled, comp = compile_timed(fkc, b, s, om)
-    F, K, Cm = compiled(b, s, om)
-    t, per = time_call(lambda: compiled(b, s, om), repeats=repeats)
+    _, comp = compile_timed(fkc, b, s, om)
+    F, K, Cm = fkc(b, s, om)  # timed through the jitted function (C++ dispatch), as in section 1
+    t, per = time_call(lambda: fkc(b, s, om), repeats=repeats)
     # Force alone, for the force-only comparison.
     fo = jax.jit(lambda b, *a: jnp.stack(b.force(*a)))
-    fo_c, fo_comp = compile_timed(fo, b, s[0], s[1], s[2], s[3], om)
-    t_f, _ = time_call(lambda: fo_c(b, s[0], s[1], s[2], s[3], om), repeats=repeats)
+    _, fo_comp = compile_timed(fo, b, s[0], s[1], s[2], s[3], om)
+    t_f, _ = time_call(lambda: fo(b, s[0], s[1], s[2], s[3], om), repeats=repeats)
     out = dict(
         force=np.asarray(F).tolist(),
         coefficients={k: float(v) for k, v in as_coeffs(K, Cm).items()},
@@ -207,7 +234,7 @@ def bench_rotorjax_fkc(b, repeats):
     def retime():
         """Time F+K+C again (after ROSS ran) and pool the repeats: both sides of the ratio then
         span the same stretch of machine load."""
-        _, per2 = time_call(lambda: compiled(b, s, om), repeats=repeats)
+        _, per2 = time_call(lambda: fkc(b, s, om), repeats=repeats)
         out["force_and_coefficients_s"] = statistics.median(per + per2)
         out["force_and_coefficients_s_before_after"] = [t, statistics.median(per2)]
 
@@ -337,11 +364,11 @@ def bench_throughput(n_batch, n_loop, repeats):
     )
     bc, b_comp = compile_timed(batched, b, *xs, om)
     single = jax.jit(lambda b, *a: jnp.stack(b.force(*a)))
-    sc, s_comp = compile_timed(single, b, xs[0][0], xs[1][0], xs[2][0], xs[3][0], om)
+    _, s_comp = compile_timed(single, b, xs[0][0], xs[1][0], xs[2][0], xs[3][0], om)
     sub = [tuple(z[i] for z in xs) for i in range(n_loop)]
 
     def loop():
-        return [sc(b, *s, om) for s in sub]
+        return [single(b, *s, om) for s in sub]
 
     # Interleaved: the loop (per evaluation) against the batch (per evaluation).
     t_loop, t_batch, batch_over_loop = time_paired(
@@ -395,6 +422,17 @@ def table(res):
             fmt_x(one["speedup"]),
             f"≥ {one['target']:.0f}×  {'OK' if one['speedup'] >= one['target'] else 'MISSED'}",
             f"rel diff {one['rel_diff']:.1e}",
+        )
+    )
+    il = one["in_loop"]
+    rows.append(("1b separable, per state in a jitted lax.map", fmt_t(il["separable_s"]), "", ""))
+    rows.append(("1b dense reference, per state in lax.map", fmt_t(il["reference_s"]), "", ""))
+    rows.append(
+        (
+            "1b speedup in the loop",
+            fmt_x(il["speedup"]),
+            f"≥ {one['target']:.0f}×  {'OK' if il['speedup'] >= one['target'] else 'MISSED'}",
+            "no per-call dispatch",
         )
     )
     for key, label in (

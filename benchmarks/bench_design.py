@@ -14,9 +14,10 @@ pedestals (M_P = 0.2 M, K_P = 2 K_S, ζ = 0.05), Ω_th ≈ 2203 rad/s, range 20�
     (10 extra forward solves, relative step 1e-5). Time ratio, and the FD's relative error per
     parameter (AD as reference).
 (b) maximise Ω_th over (preload, L/D) ∈ [0.2, 0.8] × [0.4, 1.0] subject to h_min ≥ 50 µm at
-    Ω_op = 0.8 Ω_th0: `design.optimise` against a brute-force grid search (n×n forward solves of
-    Ω_th and h_min): wall time (compile excluded for both: each is run once first), solve counts
-    and the optimum each finds.
+    Ω_op = 0.8 Ω_th0: `design.optimise` against brute force: one n×n grid (forward solves of Ω_th
+    and h_min), and zoomed n×n grids (each onto ±1 spacing around the last best) until the grid
+    reaches the optimiser's Ω_th within 0.5%. Wall time (compile excluded for both: each is run
+    once first), solve counts and the optimum each finds.
 """
 
 from __future__ import annotations
@@ -113,15 +114,34 @@ def bench_optimise(system, cond, n_grid, h_limit):
     kw = dict(omega_range=OMEGA_RANGE, omega_operating=cond.omega_operating)
     cons = [design.Constraint("min_film", lower=h_limit)]
 
-    def grid_search():
-        ms, lds = np.linspace(0.2, 0.8, n_grid), np.linspace(0.4, 1.0, n_grid)
+    def grid(box):
+        (m0, m1), (l0, l1) = box
+        ms, lds = np.linspace(m0, m1, n_grid), np.linspace(l0, l1, n_grid)
         best = (-np.inf, None)
         for m in ms:
             for ld in lds:
                 om, h = np.asarray(fn(jnp.asarray([m, ld])))
                 if h >= h_limit and om > best[0]:
                     best = (float(om), (float(m), float(ld)))
-        return best
+        return best, ((m1 - m0) / (n_grid - 1), (l1 - l0) / (n_grid - 1))
+
+    def zoomed_grid(target, max_levels=4):
+        """Brute force that reaches the optimiser's answer: n×n grids, each zoomed onto ±1
+        spacing of the last one's best feasible point (clipped to the bounds), until its best is
+        within 0.5% of `target` (or `max_levels` grids)."""
+        box = tuple(bounds)
+        levels = []
+        for _ in range(max_levels):
+            best, (hm, hl) = grid(box)
+            levels.append({"box": box, "design": best[1], "omega_th": best[0]})
+            if best[1] is None or best[0] >= (1 - 5e-3) * target:
+                break
+            m, ld = best[1]
+            box = (
+                (max(bounds[0][0], m - hm), min(bounds[0][1], m + hm)),
+                (max(bounds[1][0], ld - hl), min(bounds[1][1], ld + hl)),
+            )
+        return levels
 
     t0 = time.perf_counter()
     r = design.optimise(system, params, "threshold", cons, bounds, **kw)
@@ -131,8 +151,11 @@ def bench_optimise(system, cond, n_grid, h_limit):
     t_opt = time.perf_counter() - t0
     fn(jnp.asarray([0.5, 0.5]))  # compiled before timing
     t0 = time.perf_counter()
-    best = grid_search()
+    best, spacing = grid(tuple(bounds))
     t_grid = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    levels = zoomed_grid(r.objective)
+    t_zoom = time.perf_counter() - t0
     return {
         "h_limit_m": h_limit,
         "optimise": {
@@ -149,9 +172,18 @@ def bench_optimise(system, cond, n_grid, h_limit):
             "omega_th": best[0],
             "forward_solves": n_grid * n_grid,
             "wall_s": t_grid,
-            "spacing": [0.6 / (n_grid - 1), 0.6 / (n_grid - 1)],
+            "spacing": list(spacing),
+        },
+        "zoomed_grid": {
+            "levels": levels,
+            "forward_solves": n_grid * n_grid * len(levels),
+            "omega_th": levels[-1]["omega_th"],
+            "design": levels[-1]["design"],
+            "reached_within_0.5%": bool(levels[-1]["omega_th"] >= (1 - 5e-3) * r.objective),
+            "wall_s": t_zoom,
         },
         "grid_over_optimise_wall": t_grid / t_opt,
+        "zoomed_grid_over_optimise_wall": t_zoom / t_opt,
     }
 
 
@@ -188,6 +220,13 @@ def main():
     print(
         f"    grid {g['n']}x{g['n']}: {g['design']} Ω_th {g['omega_th']:.3f}, {g['forward_solves']} forward solves, "
         f"{g['wall_s']:.2f} s: grid/optimise wall = {ob['grid_over_optimise_wall']:.2f}x"
+    )
+    z = ob["zoomed_grid"]
+    print(
+        f"    zoomed grids ({len(z['levels'])} x {g['n']}x{g['n']}): {z['design']} Ω_th {z['omega_th']:.3f}, "
+        f"{z['forward_solves']} forward solves, {z['wall_s']:.2f} s "
+        f"({'within' if z['reached_within_0.5%'] else 'NOT within'} 0.5% of the optimiser): "
+        f"zoomed/optimise wall = {ob['zoomed_grid_over_optimise_wall']:.2f}x"
     )
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(

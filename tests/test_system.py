@@ -252,6 +252,33 @@ def test_ttmm_system_reproduces_jeffcott():
         assert abs(nearest - lam) < 1e-3 * abs(lam), (lam, nearest)
 
 
+def test_structured_jacobian_equals_jacfwd(lemon_jeffcott):
+    """`system.jacobian` (assembled from each bearing's 2×4 coefficients, four tangents per
+    Reynolds solve) equals `jax.jacfwd(system.f)` to round-off: on the lemon-bore Jeffcott rotor,
+    and on a TTMM rotor with two different bearings on flexible pedestals, at a state with
+    velocities (so the damping coefficients enter)."""
+    seg = dict(outer_diameter=0.05, density=7800.0)
+    rot = rj.rotor.Rotor(
+        segments=[rj.rotor.ShaftSegment(length=0.4, **seg) for _ in range(3)],
+        disks=[rj.rotor.Disk(node=1, mass=40.0, diametral_inertia=1.0, polar_inertia=1.5)],
+        bearing_nodes=(0, 3),
+    )
+    b1 = B.ShortBearing(radius=0.03, length=0.015, clearance=8e-5, viscosity=0.015)
+    b2 = B.ShortBearing(radius=0.03, length=0.02, clearance=1e-4, viscosity=0.02)
+    ped = Pedestal(
+        mass_x=20.0, mass_y=25.0, stiffness_x=2e7, stiffness_y=3e7, damping_x=2e3, damping_y=3e3
+    )
+    ttmm = rj.system.RotorBearingSystem(rot, (b1, b2), (ped, None))
+    for system, om in ((lemon_jeffcott, 400.0), (ttmm, 400.0)):
+        q = equilibrium(system, om).q
+        n = q.shape[0]
+        q = q + 1e-2 * jnp.max(jnp.abs(q)) * jnp.sin(1.0 + jnp.arange(n))
+        ref = jax.jacfwd(lambda z, system=system: system.f(z, om))(q)
+        got = system.jacobian(q, om)
+        err = float(jnp.max(jnp.abs(got - ref)) / jnp.max(jnp.abs(ref)))
+        assert err < 1e-13, (n, err)
+
+
 def test_linear_stability_modes_and_campbell(lemon_jeffcott):
     st = linear_stability(lemon_jeffcott, 300.0)
     m = st.modes

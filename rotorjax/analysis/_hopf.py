@@ -40,6 +40,11 @@ def _field(q, args):
     return system.f(q, omega)
 
 
+def _field_jacobian(q, args):
+    system, omega = args
+    return system.jacobian(q, omega)
+
+
 class HopfResult(eqx.Module):
     """The Hopf bifurcation at Ω_th (see the module docstring for every normalisation).
 
@@ -146,7 +151,7 @@ def eigenvalue_derivative(system: AbstractSystem, q_star, omega, q, p):
     """λ′(Ω) = ⟨p, (dJ/dΩ) q⟩ along the equilibrium branch, with ⟨p, q⟩ = 1:
     dJ/dΩ = ∂J/∂Ω + ∂J/∂q·dq*/dΩ, dq*/dΩ = −J⁻¹ ∂f/∂Ω (all by autodiff)."""
     f = lambda z, w: system.f(z, w)
-    J = jax.jacfwd(f)(q_star, omega)
+    J = system.jacobian(q_star, omega)
     df_dw = jax.jvp(lambda w: f(q_star, w), (omega,), (jnp.ones_like(omega),))[1]
     dq = -jnp.linalg.solve(J, df_dw)
 
@@ -209,7 +214,9 @@ def _hopf_core(system, th, route, throw):
     args = (system.unchecked(), om_safe)
     guess = (1j * w0_safe, th.eigenvector)
     if route == "kuznetsov":
-        co = hopf_coefficients(_field, th.q, args, eigen_guess=guess, throw=False)
+        co = hopf_coefficients(
+            _field, th.q, args, eigen_guess=guess, jacobian=_field_jacobian, throw=False
+        )
     else:
         co = hopf_coefficients_hassard(_field, th.q, args, omega0=w0_safe, throw=False).kuznetsov()
     lam_p = eigenvalue_derivative(system.unchecked(), th.q, om_safe, co.q, co.p)

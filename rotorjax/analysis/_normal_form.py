@@ -470,6 +470,7 @@ def hopf_coefficients(
     newton_steps: int = 3,
     axis_tol: float = 1e-6,
     sep_tol: float = 1e-6,
+    jacobian: Callable[[RealVector, Any], RealMatrix] | None = None,
     throw: bool = True,
 ) -> HopfCoefficients:
     """Hopf coefficients by Kuznetsov's projection formula (route 1, the default).
@@ -495,6 +496,9 @@ def hopf_coefficients(
     - `q_scale`: complex κ; the coefficients are computed with `q = κ q_K`, `p = p_K/κ̄`
       (default 1: Kuznetsov normalisation).
     - `eigen_guess`, `newton_steps`, `axis_tol`, `sep_tol`, `throw`: see `critical_eigenpair`.
+    - `jacobian`: optional `jacobian(x, args) -> ∂f/∂x`, exact, for a field with structure that
+      `jax.jacfwd(f)` cannot see (a module-level function, so the compiled core is reused; e.g.
+      `AbstractSystem.jacobian`). Default: `jax.jacfwd(f)`.
 
     **Returns:** a `HopfCoefficients`; c1, g's and w's follow the scaling of `q`.
 
@@ -504,15 +508,17 @@ def hopf_coefficients(
     x0 = _check_field(f, x0, args)
     args, omega0, q_scale = _arrayify((args, omega0, q_scale))
     result, eigenvalues, residual = _route1_core(
-        f, x0, args, omega0, q_scale, eigen_guess, newton_steps, axis_tol, sep_tol
+        f, x0, args, omega0, q_scale, eigen_guess, newton_steps, axis_tol, sep_tol, jacobian
     )
     return _enforce(result, result.status, eigenvalues, residual, throw)
 
 
 @eqx.filter_jit
-def _route1_core(f, x0, args, omega0, q_scale, eigen_guess, newton_steps, axis_tol, sep_tol):
+def _route1_core(
+    f, x0, args, omega0, q_scale, eigen_guess, newton_steps, axis_tol, sep_tol, jacobian=None
+):
     n = x0.shape[0]
-    J = jax.jacfwd(f)(x0, args)
+    J = jax.jacfwd(f)(x0, args) if jacobian is None else jacobian(x0, args)
     pair, residual = _pair_core(J, omega0, eigen_guess, newton_steps, axis_tol, sep_tol)
     cdtype = pair.q.dtype
     kappa = jnp.asarray(q_scale, dtype=cdtype)

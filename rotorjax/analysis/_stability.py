@@ -14,8 +14,9 @@ from ._equilibrium import EquilibriumResult, equilibrium, equilibrium_branch
 
 
 def jacobian(system: AbstractSystem, q, omega):
-    """J = ∂f/∂q at (q, Ω), by `jax.jacfwd` (exact; the paper used 1e-6 finite differences)."""
-    return jax.jacfwd(lambda z: system.f(z, omega))(q)
+    """J = ∂f/∂q at (q, Ω), exact by forward-mode autodiff (the paper used 1e-6 finite
+    differences), assembled from the bearings' linearised coefficients (`AbstractSystem.jacobian`)."""
+    return system.jacobian(q, omega)
 
 
 class Modes(eqx.Module):

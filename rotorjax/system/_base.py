@@ -5,6 +5,7 @@ from __future__ import annotations
 import abc
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 
 from .. import _dimensionless as dimensionless
@@ -41,8 +42,9 @@ class AbstractSystem(eqx.Module):
         """Total rotor mass M [kg] (the mass in Γ, K̄ and S_o)."""
 
     @abc.abstractmethod
-    def _rhs(self, q, omega, t, speed):
-        """The right-hand side; `t is None` for the autonomous system."""
+    def _rhs(self, q, omega, t, speed, forces=None):
+        """The right-hand side; `t is None` for the autonomous system. `forces` (per bearing,
+        (Fx, Fy)) replaces the film forces of `bearing_forces` when given (for `jacobian`)."""
 
     @abc.abstractmethod
     def generalized_inertia(self):
@@ -76,6 +78,33 @@ class AbstractSystem(eqx.Module):
             return self._rhs(q, jnp.asarray(omega, q.dtype), None, None)
         speed = as_speed_profile(omega)
         return self._rhs(q, speed.omega(t), t, speed)
+
+    def jacobian(self, q, omega):
+        """J = ∂f/∂q at (q, Ω) of the autonomous system, exact (forward-mode autodiff).
+
+        Only the bearings are nonlinear, and each film force depends on four numbers, its
+        journal's (x, y, ẋ, ẏ) relative to the housing. So J is assembled as a rotordynamicist
+        would: J = ∂f/∂q|_F + Σ_k ∂f/∂F_k · K_k · ∂r_k/∂q, with K_k = ∂F_k/∂r_k the bearing's 2×4
+        linearised coefficients (`jax.jacfwd`, four tangents through each Reynolds solve) and the
+        rest of f linear in q and F. A plain `jax.jacfwd(f)` would push all n tangents through every
+        bearing solve; this costs four per bearing (measured on rotor class 4, n = 96: see
+        benchmarks/README.md). Differentiable to any order, like `f`.
+        """
+        q = jnp.asarray(q)
+        omega = jnp.asarray(omega, q.dtype)
+        rel = [jnp.stack(r) for r in self.journal_relative(q)]
+        forces, coeffs = [], []
+        for b, r in zip(self.bearings, rel):
+            fb = lambda s, b=b: jnp.stack(b.force(s[0], s[1], s[2], s[3], omega))
+            forces.append(fb(r))
+            coeffs.append(jax.jacfwd(fb)(r))  # (2, 4)
+        g = lambda z, F: self._rhs(z, omega, None, None, forces=[(Fk[0], Fk[1]) for Fk in F])
+        j_q = jax.jacfwd(g, argnums=0)(q, forces)
+        j_f = jax.jacfwd(g, argnums=1)(q, forces)  # per bearing (n, 2)
+        dr = jax.jacfwd(lambda z: jnp.stack([jnp.stack(r) for r in self.journal_relative(z)]))(q)
+        for k in range(len(self.bearings)):
+            j_q = j_q + j_f[k] @ (coeffs[k] @ dr[k])
+        return j_q
 
     def housing_states(self, q, t):
         """Per bearing: the housing (bearing centre) position and velocity (x, y, ẋ, ẏ) [m, m/s]:

@@ -112,10 +112,11 @@ class JeffcottSystem(AbstractSystem):
         f = self.bearing.force(*self.journal_relative(q, t)[0], omega)
         return [f, f]
 
-    def _rhs(self, q, omega, t, speed):
+    def _rhs(self, q, omega, t, speed, forces=None):
         xd, vxd, yd, vyd, xj, vxj, yj, vyj = (q[i] for i in range(8))
         houses, ground = self.housing_states(q, t)
-        forces = self.bearing_forces(q, omega, t)
+        if forces is None:
+            forces = self.bearing_forces(q, omega, t)
         fbx, fby = forces[0]
         fux = fuy = 0.0
         if t is not None and self.unbalance is not None:

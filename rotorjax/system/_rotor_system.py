@@ -115,11 +115,12 @@ class RotorBearingSystem(AbstractSystem):
     def rotor_mass(self):
         return self.rotor.total_mass()
 
-    def _rhs(self, q, omega, t, speed):
+    def _rhs(self, q, omega, t, speed, forces=None):
         nn = self.rotor.n_nodes
         nr = STATES_PER_NODE * nn
         qr = q[:nr]
-        forces = self.bearing_forces(q, omega, t)
+        if forces is None:
+            forces = self.bearing_forces(q, omega, t)
         fx = jnp.zeros((nn,), q.dtype)
         fy = jnp.zeros((nn,), q.dtype)
         for node, (bx, by) in zip(self.rotor.bearing_nodes, forces):
