@@ -273,7 +273,7 @@ def test_structured_jacobian_equals_jacfwd(lemon_jeffcott):
         q = equilibrium(system, om).q
         n = q.shape[0]
         q = q + 1e-2 * jnp.max(jnp.abs(q)) * jnp.sin(1.0 + jnp.arange(n))
-        ref = jax.jacfwd(lambda z, system=system: system.f(z, om))(q)
+        ref = jax.jacfwd(lambda z, system=system, om=om: system.f(z, om))(q)
         got = system.jacobian(q, om)
         err = float(jnp.max(jnp.abs(got - ref)) / jnp.max(jnp.abs(ref)))
         assert err < 1e-13, (n, err)
