@@ -63,6 +63,12 @@ def _field(q, args):
     return system.f(q, omega)
 
 
+def _field_jacobian(q, args):
+    """J of `_field`, assembled from the bearings' coefficients, as `analysis.hopf` does."""
+    system, omega = args
+    return system.jacobian(q, omega)
+
+
 # --------------------------------------------------------------------------------------------------
 # The paper's FD method (Appendix 2, Eqs. 22–36)
 # --------------------------------------------------------------------------------------------------
@@ -194,7 +200,9 @@ def bench_model(name, system, omega_range, n_scan, repeats):
     args = (system.unchecked(), th.omega_th)
     c = float(np.min([float(b.clearance) for b in system.bearings]))
 
-    route1 = lambda: hopf_coefficients(_field, x0, args, omega0=th.omega0).c1
+    route1 = lambda: hopf_coefficients(
+        _field, x0, args, omega0=th.omega0, jacobian=_field_jacobian
+    ).c1
     route2 = lambda: hopf_coefficients_hassard(_field, x0, args, omega0=th.omega0).kuznetsov().c1
     compile_s = {}
     for key, fn in [("route 1", route1), ("route 2", route2)]:
