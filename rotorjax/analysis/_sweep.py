@@ -26,7 +26,8 @@ structure check rejects the varying-manual-axes array types). Until that is fixe
 independent sweeps per device or per process.
 
 **Status.** Every point carries a status: `FOUND` (0), `NO_CROSSING` (1), `UNSTABLE_AT_START` (2),
-`NOT_CONVERGED` (3) from the threshold solve, or `NORMAL_FORM_FAILED` (4) when the Hopf point was
+`NOT_CONVERGED` (3) or `NO_EQUILIBRIUM` (5: no crossing, and some scan speeds had no equilibrium
+inside the clearance) from the threshold solve, or `NORMAL_FORM_FAILED` (4) when the Hopf point was
 found but its normal-form coefficients were not (no simple critical pair). Points that are not
 `FOUND` carry NaN in every derived column and say why in `messages`.
 """
