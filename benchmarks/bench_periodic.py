@@ -126,17 +126,20 @@ def main():
     h = hopf(system, (20.0, 20000.0), n_scan=40)
     w_th = float(h.omega_th)
     omega = 0.98 * w_th
+    print(f"grid {grid[0]}×{grid[1]}: Ω_th = {w_th:.3f} rad/s", flush=True)
 
     t0 = time.perf_counter()
     o = periodic_orbit(system, omega, h, rtol=RTOL)
     first_ad = time.perf_counter() - t0
     t_ad, o = _median_time(lambda: periodic_orbit(system, omega, h, rtol=RTOL), repeats)
+    print(f"orbit by autodiff: {t_ad:.3f} s (first call {first_ad:.1f} s)", flush=True)
     t0 = time.perf_counter()
     mult_fd, T_fd, steps_fd, flows_fd = fd_shooting(system, omega, h)
     first_fd = time.perf_counter() - t0
     t_fd, (mult_fd, T_fd, steps_fd, flows_fd) = _median_time(
         lambda: fd_shooting(system, omega, h), repeats
     )
+    print(f"orbit by FD: {t_fd:.3f} s (first call {first_fd:.1f} s); branch ...", flush=True)
     ad = np.sort_complex(np.asarray(o.multipliers))
     fd = np.sort_complex(mult_fd)
     big = np.abs(ad) > 1e-3  # the multipliers that matter (the rest are ~e^{-λT}, round-off)
