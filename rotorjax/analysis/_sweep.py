@@ -23,7 +23,10 @@ works with these libraries: automatic SPMD partitioning (`NamedSharding` inputs 
 iteration, and on forced host devices (`--xla_force_host_platform_device_count=4`, 2 cores) the
 program deadlocked; `jax.shard_map` and `jax.pmap` fail inside lineax's linear solves (its
 structure check rejects the varying-manual-axes array types). Until that is fixed, run
-independent sweeps per device or per process.
+independent sweeps per device or per process: with `jax.distributed.initialize()` in each process
+(one per GPU or host), process `k = jax.process_index()` of `n = jax.process_count()` sweeps the
+slice `params[k::n]` and writes its own table (each row carries its parameters); concatenate the
+tables afterwards. The README shows the snippet.
 
 **Status.** Every point carries a status: `FOUND` (0), `NO_CROSSING` (1), `UNSTABLE_AT_START` (2),
 `NOT_CONVERGED` (3) or `NO_EQUILIBRIUM` (5: no crossing, and some scan speeds had no equilibrium
