@@ -158,7 +158,7 @@ def bench_separable_vs_reference(repeats):
     sep_l, ref_l = looped("separable"), looped("reference")
     _block(sep_l(b, xs_sep, *rest))
     _block(ref_l(b, xs_ref, *rest))
-    t_sep_l, t_ref_l, _ = time_paired(
+    t_sep_l, t_ref_l, ratio_l = time_paired(
         lambda: sep_l(b, xs_sep, *rest), lambda: ref_l(b, xs_ref, *rest), repeats=repeats
     )
     return dict(
@@ -173,7 +173,7 @@ def bench_separable_vs_reference(repeats):
         in_loop=dict(
             separable_s=t_sep_l / k_sep,
             reference_s=t_ref_l / k_ref,
-            speedup=(t_ref_l / k_ref) / (t_sep_l / k_sep),
+            speedup=ratio_l * k_sep / k_ref,  # per state; median of per-repeat ratios
             states=dict(separable=k_sep, reference=k_ref),
         ),
         target=500.0,
@@ -362,7 +362,7 @@ def bench_throughput(n_batch, n_loop, repeats):
             jax.vmap(lambda *s: jnp.stack(b.force(*s, om)))(x, y, vx, vy)
         )
     )
-    bc, b_comp = compile_timed(batched, b, *xs, om)
+    _, b_comp = compile_timed(batched, b, *xs, om)
     single = jax.jit(lambda b, *a: jnp.stack(b.force(*a)))
     _, s_comp = compile_timed(single, b, xs[0][0], xs[1][0], xs[2][0], xs[3][0], om)
     sub = [tuple(z[i] for z in xs) for i in range(n_loop)]
@@ -372,10 +372,10 @@ def bench_throughput(n_batch, n_loop, repeats):
 
     # Interleaved: the loop (per evaluation) against the batch (per evaluation).
     t_loop, t_batch, batch_over_loop = time_paired(
-        loop, lambda: bc(b, *xs, om), repeats=repeats, min_time=0.0
+        loop, lambda: batched(b, *xs, om), repeats=repeats, min_time=0.0
     )
     # The loop gives the same forces as the batch.
-    diff = rel(np.stack([np.asarray(f) for f in loop()]), np.asarray(bc(b, *xs, om))[:n_loop])
+    diff = rel(np.stack([np.asarray(f) for f in loop()]), np.asarray(batched(b, *xs, om))[:n_loop])
     return dict(
         bearing="LemonBoreBearing(preload=0.5), grid=(16, 64)",
         batch=n_batch,

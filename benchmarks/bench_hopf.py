@@ -47,6 +47,7 @@ import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 
 from rotorjax.analysis import hopf_coefficients, hopf_coefficients_hassard, threshold_speed  # noqa: E402
+from rotorjax.analysis._hopf import _field, _field_jacobian  # noqa: E402
 from rotorjax.presets import jeffcott_from_groups  # noqa: E402
 
 try:
@@ -56,17 +57,6 @@ except ImportError:  # not exported yet
 
 OUT = Path(__file__).resolve().parent / "out"
 GRID = (8, 32)
-
-
-def _field(q, args):
-    system, omega = args
-    return system.f(q, omega)
-
-
-def _field_jacobian(q, args):
-    """J of `_field`, assembled from the bearings' coefficients, as `analysis.hopf` does."""
-    system, omega = args
-    return system.jacobian(q, omega)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -200,9 +190,9 @@ def bench_model(name, system, omega_range, n_scan, repeats):
     args = (system.unchecked(), th.omega_th)
     c = float(np.min([float(b.clearance) for b in system.bearings]))
 
-    route1 = lambda: hopf_coefficients(
-        _field, x0, args, omega0=th.omega0, jacobian=_field_jacobian
-    ).c1
+    route1 = lambda: (
+        hopf_coefficients(_field, x0, args, omega0=th.omega0, jacobian=_field_jacobian).c1
+    )
     route2 = lambda: hopf_coefficients_hassard(_field, x0, args, omega0=th.omega0).kuznetsov().c1
     compile_s = {}
     for key, fn in [("route 1", route1), ("route 2", route2)]:

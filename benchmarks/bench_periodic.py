@@ -38,6 +38,7 @@ apply_safe_cpu_flags()
 apply_fast_compile_flags()
 
 import diffrax  # noqa: E402
+import equinox as eqx  # noqa: E402
 import jax  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
@@ -64,6 +65,18 @@ def _median_time(fn, repeats):
     return float(np.median(ts)), out
 
 
+@eqx.filter_jit
+def _fd_flow(problem, u, T, omega, cfg):
+    """The baseline's flow, compiled once for every call and repeat (module-level, so the timed
+    repeats reuse it: compile stays out of the timing, as for the autodiff solve)."""
+    return _flow(problem, u, T, omega, cfg)
+
+
+@eqx.filter_jit
+def _fd_rhs(problem, u, omega):
+    return problem.rhs(u, omega)
+
+
 def fd_shooting(system, omega, h, *, max_newton=20, tol=1e-8):
     """The baseline: single shooting with forward-difference Jacobians (Newton in Python, the
     flow jitted), then the monodromy by forward differences. Returns (multipliers, period,
@@ -78,8 +91,9 @@ def fd_shooting(system, omega, h, *, max_newton=20, tol=1e-8):
         newton_tol=tol,
         max_newton=max_newton,
     )
-    flow = jax.jit(lambda u, T: _flow(problem, u, T, omega, cfg))
-    rhs = jax.jit(lambda u: problem.rhs(u, omega))
+    om = jnp.asarray(omega)
+    flow = lambda u, T: _fd_flow(problem, u, jnp.asarray(T), om, cfg)
+    rhs = lambda u: _fd_rhs(problem, u, om)
     T_ref = float(h.period(omega))
     u_ref = jnp.asarray(np.asarray(h.state(omega, 0.0)) / np.asarray(problem.scale))
     f_ref = rhs(u_ref)

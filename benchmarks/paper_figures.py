@@ -68,7 +68,14 @@ import numpy as np  # noqa: E402
 
 from rotorjax import plot  # noqa: E402
 from rotorjax.analysis import sweep  # noqa: E402
-from rotorjax.analysis._sweep import SweepResult  # noqa: E402
+from rotorjax.analysis._sweep import NORMAL_FORM_FAILED, SweepResult  # noqa: E402
+from rotorjax.analysis._threshold import (  # noqa: E402
+    FOUND,
+    NO_CROSSING,
+    NO_EQUILIBRIUM,
+    NOT_CONVERGED,
+    UNSTABLE_AT_START,
+)
 from rotorjax.presets import jeffcott_from_groups, rotor_class  # noqa: E402
 
 OUT = Path(__file__).resolve().parent / "out" / "paper"
@@ -76,7 +83,6 @@ G = 9.80665
 JEFFCOTT_CLEARANCE = 1.5e-4  # c_b of `jeffcott_from_groups` (c_b/R = 1.5e-3, R = 0.1 m)
 REALISTIC_GAMMA = (0.1, 1.0)
 REALISTIC_SOMMERFELD = (0.2, 0.7)
-NO_CROSSING, UNSTABLE_AT_START, NOT_CONVERGED = 1, 2, 3
 TURBINES, GENERATORS = (1, 2, 3), (4, 5, 6)
 
 
@@ -192,11 +198,12 @@ def _save(fig, path, dpi):
 
 def _status_counts(res) -> dict[str, int]:
     names = {
-        0: "FOUND",
-        1: "NO_CROSSING",
-        2: "UNSTABLE_AT_START",
-        3: "NOT_CONVERGED",
-        4: "NORMAL_FORM_FAILED",
+        FOUND: "FOUND",
+        NO_CROSSING: "NO_CROSSING",
+        UNSTABLE_AT_START: "UNSTABLE_AT_START",
+        NOT_CONVERGED: "NOT_CONVERGED",
+        NORMAL_FORM_FAILED: "NORMAL_FORM_FAILED",
+        NO_EQUILIBRIUM: "NO_EQUILIBRIUM",
     }
     vals, counts = np.unique(res.status, return_counts=True)
     return {names.get(int(v), str(int(v))): int(c) for v, c in zip(vals, counts)}

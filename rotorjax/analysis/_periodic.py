@@ -44,7 +44,7 @@ import optimistix as optx
 from jaxtyping import Array
 
 from ..system._base import AbstractSystem
-from ._simulate import rub_ratios, state_scale
+from ._simulate import is_autonomous, rub_ratios, state_scale
 
 # Outcome of a periodic-orbit solve (`PeriodicOrbit.status`).
 CONVERGED, NOT_CONVERGED, FLOW_FAILED, COLLAPSED, WALL = 0, 1, 2, 3, 4
@@ -145,9 +145,7 @@ class _Problem(eqx.Module):
 
 def _problem(system, measure=None) -> _Problem:
     if isinstance(system, AbstractSystem):
-        unb = getattr(system, "unbalance", None)
-        has_unb = unb is not None and not (isinstance(unb, tuple) and len(unb) == 0)
-        if has_unb or system.foundation is not None:
+        if not is_autonomous(system, None):
             raise ValueError(
                 "system is invalid for periodic_orbit: it must be autonomous (no unbalance, no "
                 "foundation motion); a forced rotor's periodic response needs a non-autonomous "
@@ -733,6 +731,12 @@ def continue_cycles(
             raise ValueError(
                 "start is invalid: the HopfResult has no Hopf point "
                 f"({start.threshold.message}); no branch of cycles to continue"
+            )
+        if int(start.coefficients.status) != 0 or not np.isfinite(float(start.mu2)):
+            raise ValueError(
+                "start is invalid: the HopfResult has a Hopf point but no normal form "
+                f"(coefficient status {int(start.coefficients.status)}, μ2 = "
+                f"{float(start.mu2):.6g}): no prediction to start the branch of cycles from"
             )
         omega_th = float(start.omega_th)
         side = 1.0 if float(start.mu2) > 0 else -1.0

@@ -241,7 +241,7 @@ def threshold_speed(
                 g = out.scan_growth
                 extra = ""
                 if int(out.status) == NO_EQUILIBRIUM:
-                    bad = np.asarray(out.scan_omegas)[~np.isfinite(np.asarray(g))]
+                    bad = np.asarray(out.scan_omegas)[np.isnan(np.asarray(g))]  # −∞: no modes
                     extra = "; no equilibrium at Ω = " + ", ".join(f"{w:.6g}" for w in bad[:6])
                     extra += " …" if bad.size > 6 else ""
                     extra += " rad/s"

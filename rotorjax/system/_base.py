@@ -79,6 +79,13 @@ class AbstractSystem(eqx.Module):
         speed = as_speed_profile(omega)
         return self._rhs(q, speed.omega(t), t, speed)
 
+    def _shared_bearings(self):
+        """For each bearing k, the bearing j ≤ k whose film force it shares (same bearing, same
+        journal and pedestal states), so that each distinct force is computed once. Default: none
+        shared. The Jeffcott rotor's two ends share one journal (half the traced graph for every
+        derivative the analyses take)."""
+        return list(range(len(self.bearings)))
+
     def jacobian(self, q, omega):
         """J = ∂f/∂q at (q, Ω) of the autonomous system, exact (forward-mode autodiff).
 
@@ -87,17 +94,24 @@ class AbstractSystem(eqx.Module):
         would: J = ∂f/∂q|_F + Σ_k ∂f/∂F_k · K_k · ∂r_k/∂q, with K_k = ∂F_k/∂r_k the bearing's 2×4
         linearised coefficients (`jax.jacfwd`, four tangents through each Reynolds solve) and the
         rest of f linear in q and F. A plain `jax.jacfwd(f)` would push all n tangents through every
-        bearing solve; this costs four per bearing (measured on rotor class 4, n = 96: see
-        benchmarks/README.md). Differentiable to any order, like `f`.
+        bearing solve; this costs four per distinct bearing (measured on rotor class 4, n = 96:
+        see benchmarks/README.md). Differentiable to any order, like `f`.
         """
         q = jnp.asarray(q)
         omega = jnp.asarray(omega, q.dtype)
         rel = [jnp.stack(r) for r in self.journal_relative(q)]
-        forces, coeffs = [], []
-        for b, r in zip(self.bearings, rel):
-            fb = lambda s, b=b: jnp.stack(b.force(s[0], s[1], s[2], s[3], omega))
-            forces.append(fb(r))
-            coeffs.append(jax.jacfwd(fb)(r))  # (2, 4)
+        shared = self._shared_bearings()
+        lin = {}  # k -> (K_k (2, 4), F_k (2,)), one Reynolds pass with four tangents each
+        for k, b in enumerate(self.bearings):
+            if shared[k] == k:
+
+                def fb(s, b=b):
+                    force = jnp.stack(b.force(s[0], s[1], s[2], s[3], omega))
+                    return force, force
+
+                lin[k] = jax.jacfwd(fb, has_aux=True)(rel[k])
+        coeffs = [lin[j][0] for j in shared]
+        forces = [lin[j][1] for j in shared]
         g = lambda z, F: self._rhs(z, omega, None, None, forces=[(Fk[0], Fk[1]) for Fk in F])
         j_q = jax.jacfwd(g, argnums=0)(q, forces)
         j_f = jax.jacfwd(g, argnums=1)(q, forces)  # per bearing (n, 2)
@@ -161,8 +175,13 @@ class AbstractSystem(eqx.Module):
         )
 
     def bearing_forces(self, q, omega, t=None):
-        """Per bearing: the film force (Fx, Fy) on the journal [N]."""
-        return [b.force(*r, omega) for b, r in zip(self.bearings, self.journal_relative(q, t))]
+        """Per bearing: the film force (Fx, Fy) on the journal [N] (bearings that share their
+        bearing, journal and pedestal are computed once)."""
+        rel = self.journal_relative(q, t)
+        out = []
+        for k, (b, j) in enumerate(zip(self.bearings, self._shared_bearings())):
+            out.append(b.force(*rel[k], omega) if j == k else out[j])
+        return out
 
     def _pedestal_accelerations(self, q, forces, ground):
         """(ÿ_P, ẍ_P) for each flexible pedestal, Eq. 5."""

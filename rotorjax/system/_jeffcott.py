@@ -105,12 +105,9 @@ class JeffcottSystem(AbstractSystem):
             self.shaft_stiffness, self.rotor_mass(), self.bearing.clearance, self.g
         )
 
-    def bearing_forces(self, q, omega, t=None):
-        """Per bearing: the film force (Fx, Fy) on the journal [N]. The two bearings are
-        identical and share the journal state, so the force is computed once (half the traced
-        graph for every derivative the analyses take)."""
-        f = self.bearing.force(*self.journal_relative(q, t)[0], omega)
-        return [f, f]
+    def _shared_bearings(self):
+        """The two identical bearings share the journal state: one film force."""
+        return [0, 0]
 
     def _rhs(self, q, omega, t, speed, forces=None):
         xd, vxd, yd, vyd, xj, vxj, yj, vyj = (q[i] for i in range(8))
