@@ -132,10 +132,16 @@ def fd_shooting(system, omega, h, *, max_newton=20, tol=1e-8):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument(
+        "--points",
+        type=int,
+        default=None,
+        help="branch cycles (default 50, 12 with --quick; 0: none)",
+    )
     args = ap.parse_args()
     grid = (8, 32) if args.quick else (16, 64)
     repeats = 2 if args.quick else 3
-    points = 12 if args.quick else 50
+    points = (12 if args.quick else 50) if args.points is None else args.points
     system = jeffcott_from_groups(gamma=0.5, stiffness_bar=1.0, grid=grid)
     h = hopf(system, (20.0, 20000.0), n_scan=40)
     w_th = float(h.omega_th)
@@ -159,6 +165,9 @@ def main():
     big = np.abs(ad) > 1e-3  # the multipliers that matter (the rest are ~e^{-λT}, round-off)
     dmult = float(np.max(np.abs(ad[big] - fd[big])))
 
+    if points == 0:
+        print(f"orbit ratio FD / autodiff = {t_fd / t_ad:.2f}; multipliers differ by {dmult:.2e}")
+        return
     t0 = time.perf_counter()
     b = continue_cycles(system, h, (0.5 * w_th, 1.5 * w_th), max_points=points)
     t_branch = time.perf_counter() - t0
