@@ -193,9 +193,13 @@ def bench_model(name, system, omega_range, n_scan, repeats):
     route1 = lambda: (
         hopf_coefficients(_field, x0, args, omega0=th.omega0, jacobian=_field_jacobian).c1
     )
+    guess = (1j * th.omega0, th.eigenvector)
+    route1_guess = lambda: (
+        hopf_coefficients(_field, x0, args, eigen_guess=guess, jacobian=_field_jacobian).c1
+    )
     route2 = lambda: hopf_coefficients_hassard(_field, x0, args, omega0=th.omega0).kuznetsov().c1
     compile_s = {}
-    for key, fn in [("route 1", route1), ("route 2", route2)]:
+    for key, fn in [("route 1", route1), ("route 1 (guess)", route1_guess), ("route 2", route2)]:
         t = time.perf_counter()
         jax.block_until_ready(fn())
         compile_s[key] = time.perf_counter() - t
@@ -210,6 +214,9 @@ def bench_model(name, system, omega_range, n_scan, repeats):
 
     rows = {}
     rows["route 1 (Kuznetsov, jvp)"] = dict(time_s=_median_time(route1, repeats), c1=c1_ref)
+    rows["route 1, pair from threshold"] = dict(
+        time_s=_median_time(route1_guess, repeats), c1=complex(route1_guess())
+    )
     rows["route 2 (Appendix 2, autodiff)"] = dict(
         time_s=_median_time(route2, repeats), c1=complex(route2())
     )
@@ -233,6 +240,12 @@ def bench_model(name, system, omega_range, n_scan, repeats):
         print(
             f"   {key:34s} {r['time_s'] * 1e3:8.2f} ms {r['ratio_to_route1']:9.1f}× {r['rel_error']:11.2e}   "
             f"{r['c1']:.6e}"
+        )
+    t1g = rows["route 1, pair from threshold"]["time_s"]
+    for key in ("FD batched, h = 1e-6 (paper)", "FD loop, h = 1e-6 (paper)"):
+        print(
+            f"   {key} ÷ route 1: {rows[key]['time_s'] / t1:.1f}× (with eig), "
+            f"{rows[key]['time_s'] / t1g:.1f}× (pair from the threshold, as hopf() runs it)"
         )
     print("   compile: " + ", ".join(f"{k} {v:.1f} s" for k, v in compile_s.items()))
     print(f"   FD evaluations of f per c1: {fd_batch.n_points()}")

@@ -443,6 +443,33 @@ def test_multilinear_form_matches_tensors():
     )
 
 
+@pytest.mark.parametrize("kind", ["4d", "lorenz"])
+def test_route1_reduced_forms_match_complex_forms(kind):
+    """Route 1 evaluates B and C on the fewest real directions (4 third-order and 4 second-order
+    passes) and reads g21 from Eq. 36. Recompute c1 by Kuznetsov's formula and g21 by Eq. 33 with
+    the general complex `multilinear_form` (all 2^k real combinations) from the returned q, p, h,
+    w: both must agree to rounding."""
+    if kind == "lorenz":
+        f, args = lorenz, (jnp.asarray(10.0), jnp.asarray(8.0 / 3.0))
+        x0 = lorenz_equilibrium(args)
+    else:
+        f, args, _ = normal_form_field("4d")
+        x0 = jnp.zeros(4)
+    co = hopf_coefficients(f, x0, args)
+    q, p, qb = co.q, co.p, jnp.conj(co.q)
+    B = lambda u, v: multilinear_form(f, x0, args, u, v)
+    C = multilinear_form(f, x0, args, q, q, qb)
+    c1 = 0.5 * jnp.vdot(p, C + B(qb, co.h20) + 2 * B(q, co.h11))
+    g21 = jnp.vdot(p, C) + 2 * jnp.vdot(p, B(q, co.w11)) + jnp.vdot(p, B(qb, co.w20))
+    assert abs(c1 - co.c1) <= 1e-12 * abs(co.c1)
+    assert abs(g21 - co.g21) <= 1e-12 * abs(co.g21)
+    assert abs(jnp.vdot(p, B(q, q)) - co.g20) <= 1e-12 * abs(co.g20)
+    assert abs(jnp.vdot(p, B(q, qb)) - co.g11) <= 1e-12 * max(abs(co.g11), 1e-300)
+    # the projected w's are free of the critical directions
+    for w in (co.w20, co.w11):
+        assert abs(jnp.vdot(p, w)) < 1e-12 * jnp.linalg.norm(w)
+
+
 # --------------------------------------------------------------------------------------------------
 # Transformations: jit, vmap, grad
 # --------------------------------------------------------------------------------------------------

@@ -94,6 +94,25 @@ def _real_derivative(fx, x0, dirs):
     return g(x0)
 
 
+def _second_and_third(fx, x0, triples):
+    """(D²f(x0)[d1, d2], D³f(x0)[d1, d2, d3]) for each real triple (d1, d2, d3) (stacked along
+    axis 0), from one third-order nested jvp per triple: the primal output of the outermost pass
+    is the second derivative, so both orders cost one pass."""
+
+    def one(ds):
+        d1, d2, d3 = ds[0], ds[1], ds[2]
+        g1 = lambda x: jax.jvp(fx, (x,), (d1,))[1]
+        g2 = lambda x: jax.jvp(g1, (x,), (d2,))[1]
+        return jax.jvp(g2, (x0,), (d3,))
+
+    return jax.vmap(one)(triples)
+
+
+def _second(fx, x0, pairs):
+    """D²f(x0)[d1, d2] for each real pair (d1, d2) stacked along axis 0 (one vmapped pass)."""
+    return jax.vmap(lambda ds: _real_derivative(fx, x0, (ds[0], ds[1])))(pairs)
+
+
 @eqx.filter_jit
 def multilinear_form(
     f: VectorField, x0: RealVector, args: Any, *directions: ComplexVector
@@ -440,7 +459,8 @@ def _arrayify(tree):
 
 
 def _check_field(f, x0, args):
-    """Trace-time shape checks; returns x0 as a floating array."""
+    """Eager shape checks of x0; returns x0 as a floating array. (The shape of f(x0, args) is
+    checked by `_check_output` when the cores trace, so an unchanged call does not re-trace f.)"""
     x0 = jnp.asarray(x0)
     if x0.ndim != 1:
         raise ValueError(f"x0 must be a vector of shape (n,), got shape {x0.shape}")
@@ -448,10 +468,14 @@ def _check_field(f, x0, args):
         raise ValueError(f"a Hopf bifurcation needs n >= 2 state variables, got n = {x0.shape[0]}")
     if not jnp.issubdtype(x0.dtype, jnp.floating):
         x0 = x0.astype(jnp.result_type(float))
+    return x0
+
+
+def _check_output(f, x0, args):
+    """Trace-time check that f(x0, args) has the shape of x0."""
     fx0 = jax.eval_shape(f, x0, args)
     if fx0.shape != x0.shape:
         raise ValueError(f"f(x0, args) must have the shape of x0 {x0.shape}, got {fx0.shape}")
-    return x0
 
 
 # --------------------------------------------------------------------------------------------------
@@ -517,6 +541,7 @@ def hopf_coefficients(
 def _route1_core(
     f, x0, args, omega0, q_scale, eigen_guess, newton_steps, axis_tol, sep_tol, jacobian=None
 ):
+    _check_output(f, x0, args)
     n = x0.shape[0]
     J = jax.jacfwd(f)(x0, args) if jacobian is None else jacobian(x0, args)
     pair, residual = _pair_core(J, omega0, eigen_guess, newton_steps, axis_tol, sep_tol)
@@ -530,26 +555,44 @@ def _route1_core(
     Jz = J.astype(cdtype)
     eye = jnp.eye(n, dtype=cdtype)
 
-    B = lambda u, v: multilinear_form(f, x0, args, u, v)
-    C = lambda u, v, w: multilinear_form(f, x0, args, u, v, w)
-    dot = lambda a, b: jnp.vdot(a, b)  # ⟨a, b⟩ = āᵀ b
-    proj = lambda v: v - dot(p, v) * q - dot(jnp.conj(p), v) * qb
+    # The forms on the fewest real directions (f is real, B and C symmetric). With q = a + ib:
+    #   B(q, q) = B(a,a) − B(b,b) + 2i B(a,b),   B(q, q̄) = B(a,a) + B(b,b)   (real),
+    #   C(q, q, q̄) = C(a,a,a) + C(a,b,b) + i (C(a,a,b) + C(b,b,b)),
+    # four third-order passes along (a,a,a), (b,b,b), (a,b,b), (b,a,a), whose primal outputs are
+    # B(a,a), B(b,b), B(a,b), B(a,b) (instead of 8 + 8 passes for the complex forms).
+    fx = lambda x: f(x, args)
+    a, b = jnp.real(q), jnp.imag(q)
+    B2, C3 = _second_and_third(
+        fx, x0, jnp.stack([jnp.stack(t) for t in [(a, a, a), (b, b, b), (a, b, b), (b, a, a)]])
+    )
+    Baa, Bbb, Bab = B2[0], B2[1], 0.5 * (B2[2] + B2[3])
+    Bqq = (Baa - Bbb) + 2j * Bab
+    Bqqb = Baa + Bbb
+    Cqqqb = (C3[0] + C3[2]) + 1j * (C3[3] + C3[1])
 
-    Bqq = B(q, q)
-    Bqqb = B(q, qb)
+    dot = lambda u, v: jnp.vdot(u, v)  # ⟨u, v⟩ = ūᵀ v
+    proj = lambda v: v - dot(p, v) * q - dot(jnp.conj(p), v) * qb
     g20 = dot(p, Bqq)
     g11 = dot(p, Bqqb)
     g02 = dot(p, jnp.conj(Bqq))  # B(q̄, q̄) = conj B(q, q) as f is real
 
+    # One factorisation per matrix serves h and the projected w.
     shifted = 2j * w0 * eye - Jz
-    h20 = jnp.linalg.solve(shifted, Bqq)
-    h11 = -jnp.linalg.solve(Jz, Bqqb)
-    w20 = jnp.linalg.solve(shifted, proj(Bqq))
-    w11 = -jnp.linalg.solve(Jz, proj(Bqqb))
+    h20, w20 = jnp.linalg.solve(shifted, jnp.stack([Bqq, proj(Bqq)], axis=1)).T
+    h11, w11 = (-jnp.linalg.solve(J, jnp.stack([Bqqb, jnp.real(proj(Bqqb))], axis=1))).T
 
-    Cqqqb = C(q, q, qb)
-    g21 = dot(p, Cqqqb) + 2.0 * dot(p, B(q, w11)) + dot(p, B(qb, w20))
-    c1 = 0.5 * dot(p, Cqqqb + B(qb, h20) + 2.0 * B(q, h11))
+    # B(q̄, h20) + 2 B(q, h11) with h20 = c + id, h11 = e (real):
+    #   = B(a, c + 2e) + B(b, d) + i (B(a, d) + B(b, 2e − c))   (four second-order passes).
+    c, d, e = jnp.real(h20), jnp.imag(h20), h11
+    B4 = _second(
+        fx, x0, jnp.stack([jnp.stack(t) for t in [(a, c + 2 * e), (b, d), (a, d), (b, 2 * e - c)]])
+    )
+    rest = (B4[0] + B4[1]) + 1j * (B4[2] + B4[3])
+    c1 = 0.5 * dot(p, Cqqqb + rest)
+    # Eq. 36 read backwards: g21 = 2 c1 − i/ω0 (g20 g11 − 2|g11|² − |g02|²/3). This equals Eq. 33's
+    # ⟨p, C⟩ + 2⟨p, B(q, w11)⟩ + ⟨p, B(q̄, w20)⟩ by linearity of B (w = h minus its q, q̄ parts);
+    # tests check it against that form and against route 2's independent G21 + G110·w11 + G101·w20.
+    g21 = 2.0 * c1 - 1j / w0 * (g20 * g11 - 2.0 * jnp.abs(g11) ** 2 - jnp.abs(g02) ** 2 / 3.0)
     return (
         HopfCoefficients(
             x0=x0,
@@ -562,9 +605,9 @@ def _route1_core(
             g21=g21,
             c1=c1,
             w20=w20,
-            w11=jnp.real(w11),
+            w11=w11,
             h20=h20,
-            h11=jnp.real(h11),
+            h11=h11,
             status=pair.status,
         ),
         pair.eigenvalues,
@@ -732,6 +775,7 @@ def hopf_coefficients_hassard(
 
 @eqx.filter_jit
 def _route2_core(f, x0, args, omega0, pivot, newton_steps, axis_tol, sep_tol):
+    _check_output(f, x0, args)
     n = x0.shape[0]
     J = jax.jacfwd(f)(x0, args)
     pair, residual = _pair_core(J, omega0, None, newton_steps, axis_tol, sep_tol)
