@@ -27,6 +27,7 @@ import pytest
 
 from rotorjax.analysis import hopf, hopf_coefficients, simulate
 from rotorjax.analysis._simulate import COMPLETED
+from rotorjax.analysis._threshold import NO_CROSSING
 from rotorjax.bearing import ShortBearing
 from rotorjax.presets import jeffcott_from_groups
 
@@ -309,6 +310,19 @@ def test_normalisation_invariance(short, kappa):
         _rel(co.centre_manifold(z / kappa) - h.q_star, h.coefficients.centre_manifold(z) - h.q_star)
         < 1e-9
     )
+
+
+def test_failed_precomputed_threshold_is_refused(short):
+    """`hopf(threshold=...)` reuses a solved threshold; one that holds no Hopf point is reported
+    with the threshold's own message (not analysed at a stand-in speed), and `throw=False` marks
+    it in the threshold's status instead."""
+    failed = eqx.tree_at(lambda t: t.status, short.threshold, jnp.asarray(NO_CROSSING))
+    with pytest.raises(ValueError, match="no Hopf crossing in the speed range"):
+        hopf(short.system, OMEGA_RANGE, threshold=failed)
+    quiet = hopf(short.system, OMEGA_RANGE, threshold=failed, throw=False)
+    assert int(quiet.threshold.status) == NO_CROSSING
+    again = hopf(short.system, OMEGA_RANGE, threshold=short.threshold)
+    assert float(again.c1.real) == float(short.c1.real)
 
 
 # --------------------------------------------------------------------------------------------------

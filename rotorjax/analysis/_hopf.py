@@ -32,7 +32,7 @@ from .. import _validation as v
 from ..bearing._base import Scalar
 from ..system._base import AbstractSystem
 from ._normal_form import HopfCoefficients, hopf_coefficients, hopf_coefficients_hassard
-from ._threshold import ThresholdResult, threshold_speed
+from ._threshold import ThresholdResult, _enforce_found, threshold_speed
 
 
 def _field(q, args):
@@ -195,13 +195,12 @@ def hopf(
     """
     if route not in ("kuznetsov", "hassard"):
         raise ValueError(f"route = {route!r} is invalid: must be 'kuznetsov' or 'hassard'")
-    th = (
-        threshold_speed(
+    if threshold is None:
+        th = threshold_speed(
             system, omega_range, n_scan=n_scan, max_whirl_ratio=max_whirl_ratio, throw=throw
         )
-        if threshold is None
-        else threshold
-    )
+    else:
+        th = _enforce_found(threshold) if throw else threshold
     return _hopf_core(system, th, route, throw)
 
 

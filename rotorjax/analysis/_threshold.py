@@ -236,26 +236,34 @@ def threshold_speed(
         system, lo, hi, int(n_scan), eq_solver, solver, max_steps, float(max_whirl_ratio)
     )
     if throw:
-        if v.is_concrete(out.status):
-            if int(out.status) != FOUND:
-                g = out.scan_growth
-                extra = ""
-                if int(out.status) == NO_EQUILIBRIUM:
-                    bad = np.asarray(out.scan_omegas)[np.isnan(np.asarray(g))]  # −∞: no modes
-                    extra = "; no equilibrium at Ω = " + ", ".join(f"{w:.6g}" for w in bad[:6])
-                    extra += " …" if bad.size > 6 else ""
-                    extra += " rad/s"
-                raise ValueError(
-                    f"threshold_speed: {out.message} (omega_range = ({float(lo):.6g}, "
-                    f"{float(hi):.6g}) rad/s; max Re λ = {float(g[0]):.4g} 1/s at the lower end "
-                    f"and {float(g[-1]):.4g} 1/s at the upper end{extra})"
-                )
-        else:
-            om = v.check(
-                "threshold_speed",
-                out.omega_th,
-                out.status != FOUND,
-                "no Hopf point found in omega_range (or Newton failed)",
+        out = _enforce_found(out)
+    return out
+
+
+def _enforce_found(out: ThresholdResult) -> ThresholdResult:
+    """Raise (eagerly, with the scan's end values) or attach a runtime error (under jit) when
+    `out` holds no Hopf point; else return `out` unchanged."""
+    lo, hi = out.scan_omegas[0], out.scan_omegas[-1]
+    if v.is_concrete(out.status):
+        if int(out.status) != FOUND:
+            g = out.scan_growth
+            extra = ""
+            if int(out.status) == NO_EQUILIBRIUM:
+                bad = np.asarray(out.scan_omegas)[np.isnan(np.asarray(g))]  # −∞: no modes
+                extra = "; no equilibrium at Ω = " + ", ".join(f"{w:.6g}" for w in bad[:6])
+                extra += " …" if bad.size > 6 else ""
+                extra += " rad/s"
+            raise ValueError(
+                f"threshold_speed: {out.message} (omega_range = ({float(lo):.6g}, "
+                f"{float(hi):.6g}) rad/s; max Re λ = {float(g[0]):.4g} 1/s at the lower end "
+                f"and {float(g[-1]):.4g} 1/s at the upper end{extra})"
             )
-            out = eqx.tree_at(lambda r: r.omega_th, out, om)
+    else:
+        om = v.check(
+            "threshold_speed",
+            out.omega_th,
+            out.status != FOUND,
+            "no Hopf point found in omega_range (or Newton failed)",
+        )
+        out = eqx.tree_at(lambda r: r.omega_th, out, om)
     return out

@@ -254,8 +254,9 @@ def _threshold_doc(th) -> dict:
     return doc
 
 
-def _hopf_doc(system, settings, envelope: bool) -> dict:
-    """The `--hopf` hook: `rotorjax.analysis.hopf`, when the library has it."""
+def _hopf_doc(system, settings, envelope: bool, threshold=None) -> dict:
+    """The `--hopf` hook: `rotorjax.analysis.hopf`, when the library has it. `threshold`: the
+    threshold already solved over the same range (reused; solved again when None)."""
     from .. import analysis
 
     if not hasattr(analysis, "hopf"):
@@ -263,7 +264,7 @@ def _hopf_doc(system, settings, envelope: bool) -> dict:
             "available": False,
             "message": "not yet available in this rotorjax version (rotorjax.analysis has no hopf)",
         }
-    r = analysis.hopf(system, omega_range=settings.omega_range)
+    r = analysis.hopf(system, omega_range=settings.omega_range, threshold=threshold)
     sup = bool(r.supercritical)
     om_th = float(r.omega_th)
     om_eval = (1.02 if sup else 0.98) * om_th
@@ -458,7 +459,7 @@ def analyse(
     }
     parts = {"equilibrium": eq, "stability": st, "threshold": th}
     if hopf or envelope:
-        doc["hopf"] = _hopf_doc(system, settings, envelope)
+        doc["hopf"] = _hopf_doc(system, settings, envelope, threshold=th)
         h = doc["hopf"].pop("_hopf_result", None)
         if envelope and h is not None:
             cyc, branch, env = cycles_doc(
