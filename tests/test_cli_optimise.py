@@ -76,3 +76,33 @@ def test_optimise_bad_flags(tmp_path, capsys):
     assert "--require" in capsys.readouterr().err
     assert main(["optimise", str(model), "--vary", "preload", "--bounds", "preload=0.9:0.1"]) == 2
     assert "--bounds" in capsys.readouterr().err
+
+
+def _strict_json(text):
+    """json.loads, refusing the non-JSON tokens NaN, Infinity and -Infinity."""
+
+    def bad(token):
+        raise ValueError(f"invalid JSON token {token}")
+
+    return json.loads(text, parse_constant=bad)
+
+
+def test_optimise_json_writes_null_for_a_failed_solve(tmp_path, capsys):
+    """At preload 0.8, L/D 0.7 and 191 rpm there is no equilibrium inside the clearance, so h_min
+    cannot be evaluated at the start: the document (stdout and result.json) is valid JSON with null
+    where the solve failed (json.dumps wrote the invalid token NaN before), and says why."""
+    model = tmp_path / "rotor.toml"
+    model.write_text(
+        MODEL.replace("preload = 0.5", "preload = 0.8").replace("length = 0.1", "length = 0.14")
+    )
+    out = tmp_path / "out"
+    argv = ["optimise", str(model), "--vary", "preload", "--bounds", "preload=0.2:0.85"]
+    argv += ["--require", "min_film>=40e-6", "--speed", "191", "--out", str(out), "--json"]
+    assert main(argv) == 1
+    doc = _strict_json(capsys.readouterr().out)
+    assert doc == _strict_json((out / "result.json").read_text())
+    assert not doc["feasible"] and doc["status"] == "infeasible"
+    c = doc["constraints"][0]
+    assert c["quantity"] == "min_film" and c["start"] is None and c["value"] is None
+    assert doc["before"]["min_film"] is None and doc["before"]["threshold"] > 0
+    assert "bearing shell" in doc["message"] and "preload = 0.8" in doc["message"]

@@ -196,6 +196,109 @@ def test_infeasible_problem_is_reported_not_returned(system, conditions, preload
         design.optimise(*args, **kw)
 
 
+def test_start_that_cannot_be_evaluated_is_reported_with_its_cause(system):
+    """A failed solve at the starting design is reported, never a silent NaN. At preload 0.8 and
+    L/D 0.7 there is no equilibrium inside the clearance at 20 rad/s (see the scan test), so the
+    constrained h_min cannot be evaluated at the start: the result says so, names the failed solve
+    and the starting design, and the optimiser takes no step from a merit of +∞. Before, the first
+    gradient evaluation stopped with lineax's opaque "A linear solver returned non-finite output"
+    (the implicit adjoint of the failed equilibrium)."""
+    s = design.slenderness().set(design.preload().set(system, 0.8), 0.7)
+    args = (s, [design.preload()], "threshold", [design.Constraint("min_film", lower=1e-6)])
+    kw = dict(bounds=[(0.2, 0.85)], omega_range=OMEGA_RANGE, omega_operating=20.0, n_scan=N_SCAN)
+    r = design.optimise(*args, throw=False, **kw)
+    print("\n" + r.message)
+    assert r.status == "infeasible" and not r.feasible and r.design is None
+    for part in ("min_film", "equilibrium at omega_operating = 20 rad/s", "bearing shell"):
+        assert part in r.message
+    assert "preload = 0.8" in r.message and "did not start" in r.message
+    assert r.n_evaluations == 0 and np.isnan(r.constraints[0]["start"])
+    assert np.isfinite(r.objective_start)  # Ω_th itself was found
+    with pytest.raises(design.InfeasibleDesignError, match=r"min_film.*bearing shell"):
+        design.optimise(*args, **kw)
+
+
+def test_start_without_finite_objective_names_the_failed_solve(system):
+    """No Hopf crossing in (20, 500) rad/s: the objective Ω_th fails at the start. The error names
+    the quantity, the threshold search's own status message and the starting design."""
+    with pytest.raises(ValueError) as e:
+        design.optimise(
+            system,
+            [design.preload()],
+            "threshold",
+            [design.Constraint("min_film", lower=1e-6)],
+            [(0.2, 0.8)],
+            omega_range=(20.0, 500.0),
+            omega_operating=400.0,
+            n_scan=N_SCAN,
+        )
+    msg = str(e.value)
+    print("\n" + msg)
+    assert "objective threshold" in msg and "preload = 0.5" in msg
+    assert "threshold_speed: no Hopf crossing in the speed range" in msg
+    assert "\n" not in msg  # the CLI shows the first line only
+
+
+def test_constraint_scales_are_never_zero_or_nan(system, conditions):
+    """A bound of 0 (e.g. `supercritical()`, ℓ̂ ≤ 0) used to take its scale from the starting
+    value: NaN when that solve failed (every later violation NaN, i.e. +∞: never feasible) and
+    1e-12 when the start was 0 (a violation of 1e12 per unit). The natural unit takes over."""
+    from rotorjax.design._optimise import _scales
+    from rotorjax.design._quantities import natural_unit
+
+    c_b = float(system.bearings[0].clearance)
+    assert natural_unit("min_film", system, conditions) == c_b
+    assert natural_unit("threshold", system, conditions) == float(conditions.omega_operating)
+    assert natural_unit("l1", system, conditions) == 1.0
+    got = _scales(
+        [0.0, 0.0, 0.0, 0.0, 20e-6, 1e-12, -0.5],
+        [np.nan, 0.0, 1e-15, -0.05, np.nan, 30e-6, np.inf],
+        [1.0, c_b, 1.0, 1.0, c_b, c_b, 1.0],
+    )
+    np.testing.assert_array_equal(got, [1.0, c_b, 1.0, 0.05, 20e-6, 30e-6, 0.5])
+
+
+def test_threshold_options_reach_the_threshold_solve(system, conditions, omega_th):
+    """`Conditions.max_whirl_ratio` reaches `threshold_speed` (it went to the log decrement only,
+    so evaluate's Ω_th disagreed with threshold_speed's for the same conditions). Below the whirl
+    ratio at Ω_th (≈ 0.1) the critical mode leaves the scanned band and no Hopf point is found."""
+    from rotorjax.analysis import threshold_speed
+
+    mwr = 0.05
+    c = design.Conditions(
+        OMEGA_RANGE, conditions.omega_operating, n_scan=N_SCAN, max_whirl_ratio=mwr
+    )
+    th = threshold_speed(system, OMEGA_RANGE, n_scan=N_SCAN, max_whirl_ratio=mwr, throw=False)
+    assert not bool(th.found) and np.isfinite(omega_th)
+    vals = np.asarray(design.evaluate(system, ["threshold", "margin"], c))
+    assert np.all(np.isnan(vals)), vals
+    t = design.threshold(system, OMEGA_RANGE, n_scan=N_SCAN, max_whirl_ratio=mwr, throw=False)
+    assert np.isnan(float(t))
+    with pytest.raises(ValueError, match="max_whirl_ratio = 0"):
+        design.Conditions(OMEGA_RANGE, 1000.0, max_whirl_ratio=0.0)
+
+
+def test_log_decrement_band_is_the_threshold_scans(system, conditions):
+    """The log decrement's mode band is `_threshold._growth`'s (oscillatory, whirling below
+    max_whirl_ratio·Ω): the largest Re λ in it equals `_growth`'s, including an empty band
+    (0.1: the oil-whirl mode at 0.8 Ω_th whirls at ≈ 0.116 Ω)."""
+    from rotorjax.analysis import equilibrium
+    from rotorjax.analysis._stability import jacobian
+    from rotorjax.analysis._threshold import _growth
+    from rotorjax.design._quantities import _whirl_band
+
+    om = conditions.omega_operating
+    jac = jacobian(system, equilibrium(system, om).q, om)
+    lam = jnp.linalg.eigvals(jac)
+    for mwr in (0.1, 0.15, 1.036, 2.0):
+        band = _whirl_band(lam, om, mwr)
+        mine = float(jnp.max(jnp.where(band, lam.real, -jnp.inf)))
+        # eig and eigvals may differ in the last bits of the same eigenvalue
+        np.testing.assert_allclose(mine, float(_growth(jac, om, mwr)[0]), rtol=1e-12, err_msg=mwr)
+    c = design.Conditions(OMEGA_RANGE, om, n_scan=N_SCAN, max_whirl_ratio=0.1)
+    assert float(design.evaluate(system, ["log_decrement"], c)[0]) == np.inf
+
+
 # --------------------------------------------------------------------------------------------------
 # Composition and input errors
 

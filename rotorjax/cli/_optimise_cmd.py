@@ -345,13 +345,34 @@ def run(args) -> int:
             else []
         ),
     }
+    doc = _json_safe(doc)
     with open(out / "result.json", "w") as f:
-        json.dump(doc, f, indent=2)
+        json.dump(doc, f, indent=2, allow_nan=False)
     if args.json:
-        print(json.dumps(doc, indent=2))
+        print(json.dumps(doc, indent=2, allow_nan=False))
     else:
         _safe_print(_report(doc, names, qnames))
     return 0 if res.feasible else 1
+
+
+def _json_safe(x):
+    """`x` with every non-finite number (a failed solve's NaN, ±∞) as None: JSON has no NaN, and
+    `json.dump` would write the invalid token `NaN`."""
+    if isinstance(x, dict):
+        return {k: _json_safe(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_json_safe(v) for v in x]
+    if isinstance(x, bool | int | str) or x is None:
+        return x
+    kind = getattr(getattr(x, "dtype", None), "kind", "f")  # NumPy scalars keep their kind
+    if kind == "b":
+        return bool(x)
+    if kind in "iu":
+        return int(x)
+    if isinstance(x, float) or hasattr(x, "__float__"):
+        f = float(x)
+        return f if math.isfinite(f) else None
+    return x
 
 
 def _fmt(x):

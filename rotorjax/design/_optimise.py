@@ -5,15 +5,21 @@
   trial design is inside [lo, hi]. A bound is reached at finite z (z = ±π/2), where the objective
   is locally quadratic in z, so an optimum on a bound converges like an interior one (a logistic
   map would push z to infinity).
-- *Constraints* g(θ) ≤ 0 (each normalised by its bound, or by its starting value when the bound
-  is 0) by the Powell–Hestenes–Rockafellar augmented Lagrangian:
+- *Constraints* g(θ) ≤ 0 by the Powell–Hestenes–Rockafellar augmented Lagrangian, each normalised
+  by |bound|; where the bound is (nearly) 0, by |its starting value|; where that is (nearly) 0 or
+  not finite too, by the quantity's natural unit (`natural_unit`: Ω_op, c_b, μΩ_op(R/c_b)², 1).
+  "Nearly 0" is below 1e-3 of the natural unit, so no scale is 0 or NaN. The objective is
+  normalised the same way, by |f(θ0)| or its natural unit:
   M(z; λ, ρ) = s·f(θ)/|f(θ0)| + Σ_i [max(0, λ_i + ρ g_i)² − λ_i²]/(2ρ), with s = −1 to maximise.
   Each outer iteration minimises M over z with optimistix BFGS (Armijo backtracking; the
   gradient of M by reverse-mode autodiff, through the implicit adjoints of the equilibrium and
   Hopf-point solves), then updates λ_i ← max(0, λ_i + ρ g_i), and raises ρ ×10 when the largest
   violation did not fall below a quarter of the previous one.
 - A trial design whose solves fail (no Hopf point in the speed range, no equilibrium) has
-  M = +∞, so the line search rejects it.
+  M = +∞, so the line search rejects it. The *starting* design must be evaluable: where its
+  objective fails, `optimise` raises a `ValueError`; where a constrained quantity fails, it does
+  not start (status "infeasible"). Both messages name the quantity, the solve that failed and
+  why (`failure_cause`), and the starting design.
 - *Infeasible* problems: when the outer iterations end (or ρ reaches `rho_max`) with a violation
   above `feasibility_tol`, the result says so (`feasible=False`, `design=None`) and, with
   `throw=True`, `optimise` raises `InfeasibleDesignError` naming each violated constraint.
@@ -36,7 +42,19 @@ import optimistix as optx
 
 from ..system._base import AbstractSystem
 from ._parameters import DesignParameter, as_parameter
-from ._quantities import QUANTITIES, Conditions, check_quantity, evaluate
+from ._quantities import (
+    DEFAULT_MAX_WHIRL_RATIO,
+    QUANTITIES,
+    Conditions,
+    check_quantity,
+    evaluate,
+    failure_cause,
+    natural_unit,
+)
+
+SCALE_FLOOR = 1e-3
+"""A bound or starting value below this fraction of the quantity's natural unit is "nearly 0" and
+does not serve as its scale."""
 
 
 class InfeasibleDesignError(ValueError):
@@ -100,6 +118,19 @@ class _Problem(eqx.Module):
         c = vals[jnp.asarray(self.c_index, dtype=int)] if self.c_index else vals[:0]
         g = jnp.asarray(self.c_sign, dtype=vals.dtype) * (c - self.c_bound) / self.c_scale
         return jnp.where(jnp.isnan(g), jnp.inf, g)
+
+
+def _scales(bounds, starts, units):
+    """The normalisation of each constraint side (or of the objective, with bound 0): |bound|;
+    where that is nearly 0 (below `SCALE_FLOOR` × the natural unit), |start|; where that is nearly
+    0 or not finite too (a failed solve), the natural unit. Always finite and > 0."""
+    b = np.abs(np.asarray(bounds, dtype=float))
+    s = np.abs(np.asarray(starts, dtype=float))
+    u = np.asarray(units, dtype=float)
+    u = np.where(np.isfinite(u) & (u > 0), u, 1.0)
+    floor = SCALE_FLOOR * u
+    s_ok = np.isfinite(s) & (s >= floor)
+    return np.where(np.isfinite(b) & (b >= floor), b, np.where(s_ok, s, u))
 
 
 def _apply(params, system, theta):
@@ -208,6 +239,7 @@ def optimise(
     maximise: bool = True,
     start=None,
     n_scan: int = 24,
+    max_whirl_ratio: float = DEFAULT_MAX_WHIRL_RATIO,
     max_steps: int = 30,
     max_outer: int = 8,
     rtol: float = 1e-7,
@@ -230,7 +262,9 @@ def optimise(
     - `bounds`: (lo, hi) per parameter (a sequence aligned with `design_params`, or a dict by
       parameter name), SI.
     - `omega_range` (lo, hi) [rad/s]: the Hopf-point search range; `omega_operating` [rad/s]: the
-      operating speed for the margin, log decrement and film quantities; `n_scan`: threshold scan.
+      operating speed for the margin, log decrement and film quantities; `n_scan`: threshold scan;
+      `max_whirl_ratio`: the modes the threshold search and the log decrement consider (as in
+      `analysis.threshold_speed`).
     - `maximise`: maximise (default) or minimise.
     - `max_steps`: BFGS steps per outer iteration; `max_outer`: augmented-Lagrangian iterations;
       `rtol`, `atol`: BFGS (Cauchy) termination on z and the merit; `feasibility_tol`: the largest
@@ -239,6 +273,11 @@ def optimise(
       `throw=False` read `feasible`/`status` (the result then has `design=None`).
 
     **Returns:** `OptimiseResult`.
+
+    **Raises:** `ValueError` for invalid arguments, and when the objective cannot be evaluated at
+    the starting design (naming the failed solve and the design); `InfeasibleDesignError` (with
+    `throw=True`) when no feasible design is found, or when a constrained quantity cannot be
+    evaluated at the start.
     """
     params = tuple(as_parameter(p) for p in design_params)
     if not params:
@@ -252,7 +291,9 @@ def optimise(
         if not isinstance(c, Constraint):
             raise ValueError(f"constraint {c!r} is invalid: must be a rotorjax.design.Constraint")
     lo, hi = _bounds(params, bounds)
-    conditions = Conditions(omega_range, omega_operating, n_scan=n_scan)
+    conditions = Conditions(
+        omega_range, omega_operating, n_scan=n_scan, max_whirl_ratio=max_whirl_ratio
+    )
 
     if start is None:
         theta0 = np.array([float(p.get(system)) for p in params])
@@ -301,26 +342,62 @@ def optimise(
     lam = jnp.zeros((nc,), dtype)
     rho = jnp.asarray(rho0, dtype)
 
-    # The start: one evaluation (the first step is always accepted at z0) sets the scales.
-    args = (problem, system, lam, rho)
-    state = _init(solver, z, args, len(qnames))
-    _, state = _step(solver, z, args, state)
-    n_eval = 1
-    vals0 = np.asarray(state.aux)
+    # The start, forward only: it sets the scales, and a failed solve there is reported below.
+    # (A reverse pass through a failed equilibrium would stop in the implicit adjoint's linear
+    # solve with an opaque "non-finite output" error.)
+    theta_start = np.asarray(problem.design(z))
+    system_start = _apply(params, system, jnp.asarray(theta_start, dtype))
+    vals0 = np.asarray(evaluate(system_start, problem.names, conditions))
+    n_eval = 0
+    at = ", ".join(f"{n} = {t:.6g}" for n, t in zip(names, theta_start))
+
+    def failed(i):
+        q = qnames[i]
+        cause = failure_cause(system_start, q, conditions)
+        return f"{q} ({QUANTITIES[q][0]}) = {vals0[i]:.6g}: {cause}"
+
     if not math.isfinite(vals0[0]):
         raise ValueError(
-            f"the starting design has no finite {objective} ({QUANTITIES[objective][0]}): check "
-            "omega_range (the Hopf point must lie inside it) and omega_operating (an equilibrium "
-            "inside the clearance)"
+            f"optimise: the starting design ({at}) cannot be evaluated: the objective "
+            f"{failed(0)}. Check omega_range (the Hopf point must lie inside it) and "
+            "omega_operating (an equilibrium inside the clearance), or give another start"
         )
+    units = [natural_unit(q, system_start, conditions) for q in qnames]
     c_start = vals0[list(c_index)] if nc else np.zeros(0)
-    bnd = np.asarray(c_bound)
-    c_scale = np.where(np.abs(bnd) > 0, np.abs(bnd), np.maximum(np.abs(c_start), 1e-12))
+    c_scale = _scales(np.asarray(c_bound), c_start, [units[i] for i in c_index])
+    f_scale = _scales([0.0], [vals0[0]], [units[0]])[0]
     problem = eqx.tree_at(
         lambda p: (p.f_scale, p.c_scale),
         problem,
-        (jnp.asarray(abs(vals0[0]) or 1.0, dtype), jnp.asarray(c_scale, dtype)),
+        (jnp.asarray(f_scale, dtype), jnp.asarray(c_scale, dtype)),
     )
+    bad_start = [i for i in sorted(set(c_index)) if not math.isfinite(vals0[i])]
+    if bad_start:
+        # M = +∞ at z0 and every gradient is meaningless: BFGS cannot move, so do not start.
+        message = (
+            f"the optimisation did not start: at the starting design ({at}) the constrained "
+            + "; ".join(failed(i) for i in bad_start)
+            + ". Give a start where every constrained quantity can be evaluated, or change "
+            "omega_range / omega_operating"
+        )
+        return _finish(
+            status="infeasible",
+            feasible=False,
+            message=message,
+            throw=throw,
+            problem=problem,
+            params=params,
+            system=system,
+            names=names,
+            qnames=qnames,
+            sides=sides,
+            theta0=theta0,
+            vals0=vals0,
+            feasibility_tol=feasibility_tol,
+            hist=([np.asarray(z)], [vals0], [np.inf], [0]),
+            n_eval=n_eval,
+            n_outer=0,
+        )
 
     hist_z, hist_vals, hist_merit, hist_outer = [], [], [], []
     prev_viol = np.inf
@@ -364,31 +441,15 @@ def optimise(
         prev_viol = min(prev_viol, viol)
         lam = jnp.asarray(np.where(np.isfinite(lam_new), lam_new, 0.0), dtype)
 
-    theta_hist = np.asarray(jax.vmap(problem.design)(jnp.asarray(np.stack(hist_z))))
-    vals_hist = np.stack(hist_vals)
-    theta = theta_hist[-1]
-    vals = vals_hist[-1]
+    vals = np.asarray(hist_vals[-1])
     g = np.asarray(problem.violations(jnp.asarray(vals))) if nc else np.zeros(0)
     feasible = bool(np.all(g <= feasibility_tol)) and math.isfinite(vals[0])
-    report = []
-    for (q, s, b), gi, i in zip(sides, g, c_index):
-        report.append(
-            {
-                "quantity": q,
-                "kind": "upper" if s > 0 else "lower",
-                "bound": float(b),
-                "value": float(vals[i]),
-                "start": float(vals0[i]),
-                "satisfied": bool(gi <= feasibility_tol),
-            }
-        )
     if not feasible:
         status = "infeasible"
         bad = "; ".join(
-            f"{c['quantity']} = {c['value']:.6g} (needs {'>=' if c['kind'] == 'lower' else '<='} "
-            f"{c['bound']:.6g})"
-            for c in report
-            if not c["satisfied"]
+            f"{q} = {vals[i]:.6g} (needs {'<=' if sgn > 0 else '>='} {float(b):.6g})"
+            for (q, sgn, b), gi, i in zip(sides, g, c_index)
+            if not gi <= feasibility_tol
         )
         message = (
             f"no feasible design found within the bounds after {n_outer} augmented-Lagrangian "
@@ -399,16 +460,75 @@ def optimise(
         message = "converged: BFGS terminated and every constraint holds"
     else:
         message = f"stopped after {max_steps} BFGS steps per outer iteration; constraints hold"
+    return _finish(
+        status=status,
+        feasible=feasible,
+        message=message,
+        throw=throw,
+        problem=problem,
+        params=params,
+        system=system,
+        names=names,
+        qnames=qnames,
+        sides=sides,
+        theta0=theta0,
+        vals0=vals0,
+        feasibility_tol=feasibility_tol,
+        hist=(hist_z, hist_vals, hist_merit, hist_outer),
+        n_eval=n_eval,
+        n_outer=n_outer,
+    )
+
+
+def _finish(
+    *,
+    status,
+    feasible,
+    message,
+    throw,
+    problem,
+    params,
+    system,
+    names,
+    qnames,
+    sides,
+    theta0,
+    vals0,
+    feasibility_tol,
+    hist,
+    n_eval,
+    n_outer,
+):
+    """The `OptimiseResult` at the last recorded iterate (raising when infeasible and `throw`)."""
+    hist_z, hist_vals, hist_merit, hist_outer = hist
+    theta_hist = np.asarray(jax.vmap(problem.design)(jnp.asarray(np.stack(hist_z))))
+    vals_hist = np.stack(hist_vals)
+    theta = theta_hist[-1]
+    vals = vals_hist[-1]
+    g = np.asarray(problem.violations(jnp.asarray(vals))) if sides else np.zeros(0)
+    report = []
+    for (q, s, b), gi in zip(sides, g):
+        i = qnames.index(q)
+        report.append(
+            {
+                "quantity": q,
+                "kind": "upper" if s > 0 else "lower",
+                "bound": float(b),
+                "value": float(vals[i]),
+                "start": float(vals0[i]),
+                "satisfied": bool(gi <= feasibility_tol),
+            }
+        )
     last = {n: float(t) for n, t in zip(names, theta)}
     result = OptimiseResult(
         status=status,
         feasible=feasible,
         message=message,
         design=last if feasible else None,
-        system=_apply(params, system, jnp.asarray(theta, dtype)) if feasible else None,
+        system=_apply(params, system, jnp.asarray(theta, problem.lo.dtype)) if feasible else None,
         last_iterate=last,
         start={n: float(t) for n, t in zip(names, theta0)},
-        objective_name=objective,
+        objective_name=qnames[0],
         objective_start=float(vals0[0]),
         objective=float(vals[0]),
         constraints=report,

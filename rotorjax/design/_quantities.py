@@ -26,6 +26,8 @@ supercritical. (μ2 = −Re c1/α′ is not used: it diverges where α′ → 0.
 
 from __future__ import annotations
 
+import math
+
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -33,6 +35,7 @@ import jax.numpy as jnp
 from .. import _validation as v
 from ..analysis._equilibrium import equilibrium
 from ..analysis._hopf import hopf
+from ..analysis._normal_form import STATUS_MESSAGES as NORMAL_FORM_MESSAGES
 from ..analysis._stability import jacobian
 from ..analysis._threshold import threshold_speed
 from ..bearing._fdm import AbstractReynoldsBearing
@@ -54,30 +57,58 @@ def _range(omega_range):
 
 
 def threshold(
-    system: AbstractSystem, omega_range, *, n_scan: int = DEFAULT_N_SCAN, throw: bool = True
+    system: AbstractSystem,
+    omega_range,
+    *,
+    n_scan: int = DEFAULT_N_SCAN,
+    max_whirl_ratio: float = DEFAULT_MAX_WHIRL_RATIO,
+    throw: bool = True,
 ):
-    """Ω_th [rad/s], the threshold speed of instability (`analysis.threshold_speed`), as a
-    differentiable scalar. NaN when no Hopf point is found in `omega_range` with `throw=False`."""
-    return threshold_speed(system, _range(omega_range), n_scan=n_scan, throw=throw).omega_th
+    """Ω_th [rad/s], the threshold speed of instability (`analysis.threshold_speed`, with its
+    `n_scan` and `max_whirl_ratio`), as a differentiable scalar. NaN when no Hopf point is found in
+    `omega_range` with `throw=False`."""
+    return threshold_speed(
+        system,
+        _range(omega_range),
+        n_scan=n_scan,
+        max_whirl_ratio=max_whirl_ratio,
+        throw=throw,
+    ).omega_th
 
 
 def margin(
-    system, omega_range, omega_operating, *, n_scan: int = DEFAULT_N_SCAN, throw: bool = True
+    system,
+    omega_range,
+    omega_operating,
+    *,
+    n_scan: int = DEFAULT_N_SCAN,
+    max_whirl_ratio: float = DEFAULT_MAX_WHIRL_RATIO,
+    throw: bool = True,
 ):
     """Ω_th/Ω_operating (dimensionless): > 1 when the operating speed `omega_operating` [rad/s]
     is below the threshold."""
-    return threshold(system, omega_range, n_scan=n_scan, throw=throw) / jnp.asarray(omega_operating)
+    th = threshold(system, omega_range, n_scan=n_scan, max_whirl_ratio=max_whirl_ratio, throw=throw)
+    return th / jnp.asarray(omega_operating)
 
 
 def _equilibrium_q(system, omega, throw):
     return equilibrium(system, omega, throw=throw).q
 
 
+def _whirl_band(lam, omega, max_whirl_ratio):
+    """The modes `threshold_speed` scans (`analysis._threshold._growth`): oscillatory (Im λ above
+    round-off) and whirling slower than `max_whirl_ratio`·Ω. `_growth` itself cannot be reused
+    here: it returns only the mode of largest Re λ, and the least-damped mode by log decrement
+    (the API 684 criterion, min over modes of δ) can be another one when the frequencies differ.
+    tests/test_design.py pins this band to `_growth`'s."""
+    im = lam.imag
+    return (im > 1e-9 * (jnp.max(jnp.abs(lam)) + 1.0)) & (im < max_whirl_ratio * omega)
+
+
 def _modes_log_decrement(system, q, omega, max_whirl_ratio):
     lam = jnp.linalg.eigvals(jacobian(system, q, omega))
-    im = lam.imag
-    osc = (im > 1e-9 * (jnp.max(jnp.abs(lam)) + 1.0)) & (im < max_whirl_ratio * omega)
-    logdec = jnp.where(osc, -2.0 * jnp.pi * lam.real / jnp.where(osc, im, 1.0), jnp.inf)
+    osc = _whirl_band(lam, omega, max_whirl_ratio)
+    logdec = jnp.where(osc, -2.0 * jnp.pi * lam.real / jnp.where(osc, lam.imag, 1.0), jnp.inf)
     return jnp.min(logdec)
 
 
@@ -107,12 +138,25 @@ def _normalised_l1_of(h, bearing: int):
 
 
 def normalised_l1(
-    system, omega_range, *, bearing: int = 0, n_scan: int = DEFAULT_N_SCAN, throw: bool = True
+    system,
+    omega_range,
+    *,
+    bearing: int = 0,
+    n_scan: int = DEFAULT_N_SCAN,
+    max_whirl_ratio: float = DEFAULT_MAX_WHIRL_RATIO,
+    throw: bool = True,
 ):
     """ℓ̂ = Re c1·c_b²/(2ρ²ω0) at the Hopf point (see the module docstring): the invariant,
     dimensionless cubic coefficient of the journal orbit radius (in clearances) of bearing
-    `bearing`, per radian of whirl. ℓ̂ < 0: supercritical; ℓ̂ > 0: subcritical."""
-    h = hopf(system, _range(omega_range), n_scan=n_scan, throw=throw)
+    `bearing`, per radian of whirl. ℓ̂ < 0: supercritical; ℓ̂ > 0: subcritical. `n_scan` and
+    `max_whirl_ratio` go to the threshold search (`analysis.threshold_speed`)."""
+    h = hopf(
+        system,
+        _range(omega_range),
+        n_scan=n_scan,
+        max_whirl_ratio=max_whirl_ratio,
+        throw=throw,
+    )
     return _normalised_l1_of(h, bearing)
 
 
@@ -172,7 +216,9 @@ def static_eccentricity(system, omega_operating, *, throw: bool = True):
 class Conditions(eqx.Module):
     """Where the quantities are evaluated: `omega_range` (lo, hi) [rad/s] for the Hopf-point
     search, `omega_operating` [rad/s] for the margin, log decrement and film quantities; `n_scan`
-    scan points of the threshold search; `bearing` for ℓ̂; `max_whirl_ratio` for the log decrement."""
+    scan points of the threshold search; `bearing` for ℓ̂; `max_whirl_ratio` (> 0) for the modes
+    both the threshold search and the log decrement consider (those whirling below
+    `max_whirl_ratio`·Ω, as in `analysis.threshold_speed`)."""
 
     omega_range: tuple
     omega_operating: jax.Array
@@ -201,8 +247,15 @@ class Conditions(eqx.Module):
         if int(n_scan) < 2:
             raise ValueError(f"n_scan = {n_scan!r} is invalid: must be >= 2")
         self.n_scan = int(n_scan)
+        if int(bearing) < 0:
+            raise ValueError(f"bearing = {bearing!r} is invalid: must be a bearing index >= 0")
         self.bearing = int(bearing)
-        self.max_whirl_ratio = float(max_whirl_ratio)
+        mwr = float(max_whirl_ratio)
+        if not (math.isfinite(mwr) and mwr > 0):
+            raise ValueError(
+                f"max_whirl_ratio = {max_whirl_ratio!r} is invalid: must be > 0 and finite"
+            )
+        self.max_whirl_ratio = mwr
 
 
 QUANTITIES = {
@@ -236,7 +289,13 @@ def evaluate(system: AbstractSystem, names, conditions: Conditions) -> jax.Array
 
     def th():
         if "th" not in cache:
-            cache["th"] = threshold_speed(system, c.omega_range, n_scan=c.n_scan, throw=False)
+            cache["th"] = threshold_speed(
+                system,
+                c.omega_range,
+                n_scan=c.n_scan,
+                max_whirl_ratio=c.max_whirl_ratio,
+                throw=False,
+            )
         return cache["th"]
 
     def eq():
@@ -268,3 +327,80 @@ def evaluate(system: AbstractSystem, names, conditions: Conditions) -> jax.Array
             val = jnp.max(system.eccentricity_ratios(eq()))
         out.append(jnp.asarray(val, dtype=jnp.result_type(float)))
     return jnp.stack(out)
+
+
+# --------------------------------------------------------------------------------------------------
+# For `optimise`: the natural unit of each quantity, and why a quantity could not be evaluated
+
+
+def natural_unit(name: str, system: AbstractSystem, conditions: Conditions) -> float:
+    """The scale [SI] that makes quantity `name` O(1) whatever the design: Ω_op for Ω_th, the
+    smallest clearance c_b for h_min, the hydrodynamic pressure μΩ_op(R/c_b)² (largest over the
+    bearings) for p_max, and 1 for the dimensionless ones. `optimise` falls back on it where a
+    bound or a starting value is 0 (or not finite) and cannot serve as a scale."""
+    check_quantity(name)
+    if name == "threshold":
+        return float(conditions.omega_operating)
+    if name == "min_film":
+        return min(float(b.clearance) for b in system.bearings)
+    if name == "max_pressure":
+        om = float(conditions.omega_operating)
+        return max(
+            float(b.viscosity) * om * (float(b.radius) / float(b.clearance)) ** 2
+            for b in system.bearings
+        )
+    return 1.0
+
+
+def failure_cause(system: AbstractSystem, name: str, conditions: Conditions) -> str:
+    """Why quantity `name` of `system` is not finite under `conditions` (where `evaluate` gave
+    NaN or ±∞): the solve that failed, in the words of the analysis that ran it (its status
+    message, the speeds and residuals). Repeats that solve eagerly, so call it only on a failure,
+    outside `jit`."""
+    c = conditions
+    lo, hi = (float(w) for w in c.omega_range)
+    if check_quantity(name) in ("threshold", "margin", "l1"):
+        try:
+            th = threshold_speed(
+                system,
+                c.omega_range,
+                n_scan=c.n_scan,
+                max_whirl_ratio=c.max_whirl_ratio,
+                throw=True,
+            )
+        except ValueError as e:  # the threshold search's own report of what failed
+            return str(e)
+        if name == "l1":
+            h = hopf(system, c.omega_range, threshold=th, throw=False)
+            code = int(h.coefficients.status)
+            if code != 0:
+                return (
+                    f"hopf: the normal form at Ω_th = {float(th.omega_th):.6g} rad/s failed: "
+                    f"{NORMAL_FORM_MESSAGES[code] if code < len(NORMAL_FORM_MESSAGES) else code}"
+                )
+        return (
+            f"{name} is not finite although the Hopf point was found at Ω_th = "
+            f"{float(th.omega_th):.6g} rad/s in omega_range = ({lo:.6g}, {hi:.6g}) rad/s"
+        )
+    om = float(c.omega_operating)
+    r = equilibrium(system, c.omega_operating, throw=False)
+    if not bool(r.converged):
+        if not bool(system.inside_clearance(r.q)):
+            why = "the journal reaches the bearing shell: no equilibrium inside the clearance"
+        else:
+            why = "Newton did not converge"
+        res = float(r.residual)
+        res = f"{res:.3g}" if math.isfinite(res) else "not finite"
+        return (
+            f"equilibrium at omega_operating = {om:.6g} rad/s failed: {why} (last residual "
+            f"max|force|/(M g) = {res})"
+        )
+    if name == "log_decrement":
+        return (
+            f"no oscillatory mode whirls below max_whirl_ratio * omega_operating = "
+            f"{c.max_whirl_ratio:.6g} × {om:.6g} rad/s at the equilibrium"
+        )
+    return (
+        f"{name} is not finite although the equilibrium at omega_operating = {om:.6g} rad/s "
+        "converged"
+    )
