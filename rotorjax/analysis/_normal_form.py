@@ -455,7 +455,12 @@ def _arrayify(tree):
     Without this, each new value of a Python-float parameter would recompile, and could not be
     differentiated. Python ints and bools stay static (they often select a model variant).
     """
-    return jax.tree.map(lambda a: jnp.asarray(a) if isinstance(a, (float, complex)) else a, tree)
+    leaves, treedef = jax.tree.flatten(tree)
+    if not any(isinstance(a, (float, complex)) for a in leaves):
+        return tree  # the usual case; rebuilding a large Module costs ~0.3 ms per call
+    return jax.tree.unflatten(
+        treedef, [jnp.asarray(a) if isinstance(a, (float, complex)) else a for a in leaves]
+    )
 
 
 def _check_field(f, x0, args):
