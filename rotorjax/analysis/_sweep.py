@@ -17,16 +17,20 @@ chunks can run in any order. A point-wise `omega_range` (an array of shape `(N, 
 of the parameter point) is the warm start that helps: it lets the scan of a design whose Ω_th scales with a
 group (Ω̄_th = Ω_th √(c_b/g)) sit where its crossing is.
 
-**Sharding (not available).** Laying a chunk over several devices was tried three ways and none
-works with these libraries: automatic SPMD partitioning (`NamedSharding` inputs to the jitted
-`vmap`) turns every batched Newton loop's stopping test into a cross-device reduction per
-iteration, and on forced host devices (`--xla_force_host_platform_device_count=4`, 2 cores) the
-program deadlocked; `jax.shard_map` and `jax.pmap` fail inside lineax's linear solves (its
-structure check rejects the varying-manual-axes array types). Until that is fixed, run
-independent sweeps per device or per process: with `jax.distributed.initialize()` in each process
-(one per GPU or host), process `k = jax.process_index()` of `n = jax.process_count()` sweeps the
-slice `params[k::n]` and writes its own table (each row carries its parameters); concatenate the
-tables afterwards. The README shows the snippet.
+**Sharding.** With several JAX devices (`jax.devices()`, or the `devices` argument) each chunk
+is laid over them with `jax.shard_map` on a one-axis `jax.sharding.Mesh`: every device runs the
+vmapped analysis on its own slice of the chunk, with no communication (the points are
+independent), in one program compiled once (the chunk size is rounded up to a multiple of the
+device count). `check_vma=False`, because lineax compares the pytree structure of its operands
+including `ShapeDtypeStruct.sharding`, and inside `shard_map` one side carries the manual mesh and
+the other none (lineax issue #185, open); while the sharded chunk is traced, lineax's structure
+comparison sees shape and dtype only (`_lineax_ignores_sharding`). (Automatic SPMD partitioning,
+`NamedSharding` inputs to the jitted `vmap`, was tried and dropped: every batched Newton loop's
+stopping test became a cross-device reduction, and on forced host devices the program
+deadlocked.) Multi-host: with `jax.distributed.initialize()` in each process (one per host),
+process `k = jax.process_index()` of `n = jax.process_count()` sweeps the slice `params[k::n]`
+over its local devices (`devices=jax.local_devices()`) and writes its own table (each row carries
+its parameters); concatenate the tables afterwards. The README shows the snippet.
 
 **Status.** Every point carries a status: `FOUND` (0), `NO_CROSSING` (1), `UNSTABLE_AT_START` (2),
 `NOT_CONVERGED` (3) or `NO_EQUILIBRIUM` (5: no crossing, and some scan speeds had no equilibrium
@@ -37,6 +41,7 @@ found but its normal-form coefficients were not (no simple critical pair). Point
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import math
@@ -48,6 +53,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jax.sharding import Mesh, PartitionSpec
 
 from ..system._base import AbstractSystem
 from ._hopf import hopf
@@ -117,15 +123,69 @@ def _point(system: AbstractSystem, omega_range, n_scan, max_whirl_ratio, route):
     )
 
 
+_AXIS = "points"
+
+
 @eqx.filter_jit
-def _chunk(make_system, params, ranges, n_scan, max_whirl_ratio, route):
-    """One chunk, vmapped; compiled once per (make_system, chunk size, settings). The non-array
-    parts of the output (the systems' static fields) come back as they are."""
+def _chunk(make_system, params, ranges, n_scan, max_whirl_ratio, route, mesh=None):
+    """One chunk, vmapped (and, with a `mesh`, laid over its devices by `shard_map`); compiled
+    once per (make_system, chunk size, settings, mesh). The non-array parts of the output (the
+    systems' static fields) come back as they are."""
 
     def one(p, r):
         return _point(make_system(p), (r[0], r[1]), n_scan, max_whirl_ratio, route)
 
-    return eqx.filter_vmap(one)(params, ranges)
+    batched = eqx.filter_vmap(one)
+    if mesh is None:
+        return batched(params, ranges)
+    static = []
+
+    def local(p, r):  # one device's slice of the chunk
+        arrays, st = eqx.partition(batched(p, r), eqx.is_array)
+        static.append(st)
+        return arrays
+
+    spec = PartitionSpec(_AXIS)
+    arrays = jax.shard_map(
+        local, mesh=mesh, in_specs=(spec, spec), out_specs=spec, check_vma=False
+    )(params, ranges)
+    return eqx.combine(arrays, static[0])
+
+
+def _strip_structure(tree):
+    return jax.tree_util.tree_map(
+        lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype) if type(x) is jax.ShapeDtypeStruct else x,
+        tree,
+    )
+
+
+@contextlib.contextmanager
+def _lineax_ignores_sharding():
+    """While a sharded chunk is traced, lineax compares operand structures by shape and dtype only.
+
+    lineax's `structure_equal` keeps `ShapeDtypeStruct.sharding`, and inside `shard_map` the
+    vector carries the manual mesh's sharding while the operator's recorded structure has none, so
+    every linear solve (the Newton steps of optimistix) fails with "pytree does not match
+    out_structure" (lineax issue #185). The comparison is restored on exit; a lineax without this
+    helper is left alone."""
+    try:
+        import lineax._misc as lm
+    except ImportError:  # pragma: no cover - a future lineax
+        yield
+        return
+    original = getattr(lm, "strip_weak_dtype", None)
+    if original is None:  # pragma: no cover
+        yield
+        return
+
+    def strip(tree):
+        return _strip_structure(original(tree))
+
+    lm.strip_weak_dtype = strip
+    try:
+        yield
+    finally:
+        lm.strip_weak_dtype = original
 
 
 class SweepResult(eqx.Module):
@@ -311,6 +371,7 @@ def sweep(
     max_whirl_ratio: float = 2.0,
     route: str = "kuznetsov",
     progress: bool = True,
+    devices=None,
 ) -> SweepResult:
     """Ω_th, the bifurcation type and the whirl ratio at every point of a parameter batch.
 
@@ -321,10 +382,13 @@ def sweep(
       `{"gamma": jnp.geomspace(0.05, 5, 40)}`.
     - `omega_range`: `(lo, hi)` [rad/s] for every point, an array `(N, 2)` (one range per point),
       or a function `point -> (lo, hi)` evaluated with NumPy before the sweep.
-    - `chunk_size`: points per compiled call (default: all N, at most 64). The last chunk is
-      padded, so one program serves all.
+    - `chunk_size`: points per compiled call (default: all N, at most 64), rounded up to a
+      multiple of the device count. The last chunk is padded, so one program serves all.
     - `n_scan`, `max_whirl_ratio`: as in `threshold_speed`; `route`: as in `hopf`.
     - `progress`: show a progress bar over the chunks (tqdm, on stderr).
+    - `devices`: the JAX devices each chunk is sharded over (default `jax.devices()`: all of
+      them); a single device runs the chunk as one `vmap`. The results do not depend on it
+      (to rounding: each device vectorises its own slice).
 
     **Returns:** `SweepResult`. Failed points are marked by `status`, never raised.
     """
@@ -342,7 +406,12 @@ def sweep(
         chunk_size = min(n, 64)
     if int(chunk_size) < 1:
         raise ValueError(f"chunk_size = {chunk_size!r} is invalid: must be >= 1")
-    cs = int(chunk_size)
+    devices = list(jax.devices() if devices is None else devices)
+    if not devices:
+        raise ValueError("devices = [] is invalid: give at least one JAX device (or None: all)")
+    n_dev = len(devices)
+    mesh = Mesh(np.asarray(devices), (_AXIS,)) if n_dev > 1 else None
+    cs = int(math.ceil(int(chunk_size) / n_dev)) * n_dev
     n_chunks = int(math.ceil(n / cs))
     total = n_chunks * cs
     pad = np.concatenate([np.arange(n), np.full(total - n, n - 1)]).astype(int)
@@ -361,7 +430,12 @@ def sweep(
             sl = slice(c * cs, (c + 1) * cs)
             p = jax.tree_util.tree_map(lambda x, sl=sl: jnp.asarray(x[sl]), params_pad)
             r = jnp.asarray(ranges_pad[sl])
-            outs.append(_chunk(make_system, p, r, int(n_scan), float(max_whirl_ratio), route))
+            if mesh is None:
+                p, r = jax.device_put((p, r), devices[0])
+            with _lineax_ignores_sharding() if mesh is not None else contextlib.nullcontext():
+                outs.append(
+                    _chunk(make_system, p, r, int(n_scan), float(max_whirl_ratio), route, mesh)
+                )
             if bar is not None:
                 bar.update(min(cs, n - c * cs))
     finally:
