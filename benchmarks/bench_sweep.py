@@ -13,14 +13,8 @@ crosses the change of type):
 
 Compile time is excluded from every rate (each path is run once first) and reported apart.
 
-    .venv/bin/python benchmarks/bench_sweep.py              # 200 points
-    .venv/bin/python benchmarks/bench_sweep.py --quick      # 24 points, 8x32 grid
-    .venv/bin/python benchmarks/bench_sweep.py --devices 2  # the sweep sharded over 2 host devices
-
-`--devices N` (N > 1) splits the CPU into N XLA host devices (`--xla_force_host_platform_device_
-count`) before JAX starts; the sweep then shards each chunk over them (`shard_map`), and a
-single-device sweep is timed as well, for the sharding's own ratio. The loop and the paper's
-approach run on one device either way.
+    .venv/bin/python benchmarks/bench_sweep.py            # 200 points
+    .venv/bin/python benchmarks/bench_sweep.py --quick    # 24 points, 8x32 grid
 
 Output: a table on stdout and benchmarks/out/sweep.json.
 """
@@ -30,7 +24,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import platform
 import sys
 import time
@@ -38,22 +31,6 @@ from pathlib import Path
 
 from rotorjax._xla import apply_fast_compile_flags, apply_safe_cpu_flags
 
-
-def _devices_arg(argv) -> int:
-    for i, a in enumerate(argv):
-        if a == "--devices" and i + 1 < len(argv):
-            return int(argv[i + 1])
-        if a.startswith("--devices="):
-            return int(a.split("=", 1)[1])
-    return 1
-
-
-# The host device count is fixed when JAX's CPU backend starts, so it is read before JAX loads.
-N_DEVICES = _devices_arg(sys.argv[1:])
-if N_DEVICES > 1:
-    os.environ["XLA_FLAGS"] = (
-        os.environ.get("XLA_FLAGS", "") + f" --xla_force_host_platform_device_count={N_DEVICES}"
-    ).strip()
 apply_safe_cpu_flags()
 apply_fast_compile_flags()
 
@@ -84,11 +61,7 @@ def main():
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--points", type=int, default=None)
     ap.add_argument("--fd-points", type=int, default=4)
-    ap.add_argument("--devices", type=int, default=1, help="XLA host devices for the sweep")
     a = ap.parse_args()
-    devices = jax.devices()
-    if len(devices) != max(1, a.devices):
-        raise SystemExit(f"--devices {a.devices}: JAX sees {len(devices)} devices")
     grid = (8, 32) if a.quick else (16, 64)
     n = a.points or (24 if a.quick else 200)
     gammas = np.geomspace(0.1, 3.0, n)
@@ -111,16 +84,6 @@ def main():
     t0 = time.perf_counter()
     res = analysis.sweep(make, params, RANGE, n_scan=N_SCAN, chunk_size=n, progress=False)
     t_vmap = time.perf_counter() - t0
-    t_one = first_one = None
-    if len(devices) > 1:  # the same sweep on one device, for the sharding's own ratio
-        kw = dict(n_scan=N_SCAN, chunk_size=n, progress=False, devices=devices[:1])
-        t0 = time.perf_counter()
-        analysis.sweep(make, {"gamma": jnp.asarray(gammas * 1.001)}, RANGE, **kw)
-        first_one = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        res_one = analysis.sweep(make, params, RANGE, **kw)
-        t_one = time.perf_counter() - t0
-        one_agree = float(np.nanmax(np.abs(res_one.omega_th - res.omega_th) / res.omega_th))
 
     # 2. loop of the jitted single analysis
     single = eqx.filter_jit(
@@ -216,23 +179,9 @@ def main():
         "loop_equals_vmap_max_rel": agree,
         "paper_omega_th_max_rel_diff": fd_err,
         "first_call_s": {"vmap": first_vmap, "loop": first_loop, "paper": first_fd},
-        "devices": len(devices),
     }
-    if t_one is not None:
-        out.update(
-            one_device_s=t_one,
-            sharded_over_one_device=t_one / t_vmap,
-            one_device_equals_sharded_max_rel=one_agree,
-        )
-        out["first_call_s"]["one_device"] = first_one
     print(f"Sweep throughput, Jeffcott on lemon bore {grid[0]}x{grid[1]}, {n} Γ points (K̄ = 5)")
-    where = f", sharded over {len(devices)} host devices" if len(devices) > 1 else ""
-    print(f"  vmap sweep      {n / t_vmap:8.2f} points/s   ({t_vmap:.2f} s{where})")
-    if t_one is not None:
-        print(
-            f"  same, 1 device  {n / t_one:8.2f} points/s   ({t_one:.2f} s)   sharded/1 device = "
-            f"{t_one / t_vmap:.2f}x   (tables agree to {one_agree:.1e})"
-        )
+    print(f"  vmap sweep      {n / t_vmap:8.2f} points/s   ({t_vmap:.2f} s)")
     print(
         f"  loop of jit     {n / t_loop:8.2f} points/s   ({t_loop:.2f} s)   vmap/loop = "
         f"{per_loop / per_vmap:.2f}x   (target >= 10x)"

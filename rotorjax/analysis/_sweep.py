@@ -24,7 +24,10 @@ independent), in one program compiled once (the chunk size is rounded up to a mu
 device count). `check_vma=False`, because lineax compares the pytree structure of its operands
 including `ShapeDtypeStruct.sharding`, and inside `shard_map` one side carries the manual mesh and
 the other none (lineax issue #185, open); while the sharded chunk is traced, lineax's structure
-comparison sees shape and dtype only (`_lineax_ignores_sharding`). (Automatic SPMD partitioning,
+comparison sees shape and dtype only (`_lineax_ignores_sharding`). On CPU host devices jaxlib's
+batched LAPACK kernels can deadlock when several host devices run them at once: there each device
+takes one point per chunk, and a model with finite-difference (Reynolds) bearings is not sharded
+(see `sweep`). The sharding is meant for accelerators. (Automatic SPMD partitioning,
 `NamedSharding` inputs to the jitted `vmap`, was tried and dropped: every batched Newton loop's
 stopping test became a cross-device reduction, and on forced host devices the program
 deadlocked.) Multi-host: with `jax.distributed.initialize()` in each process (one per host),
@@ -361,6 +364,33 @@ def _ranges(omega_range, n) -> np.ndarray:
     return np.ascontiguousarray(r)
 
 
+def _has_reynolds_bearing(make_system, params_np) -> bool:
+    from ..bearing._fdm import AbstractReynoldsBearing
+
+    point = jax.tree_util.tree_map(lambda x: jnp.asarray(x[0]), params_np)
+    system = make_system(point)
+    return any(isinstance(b, AbstractReynoldsBearing) for b in system.bearings)
+
+
+def _sweep_devices(make_system, params_np, devices):
+    """The devices a sweep shards over (see `sweep`'s `devices`)."""
+    explicit = devices is not None
+    devices = list(jax.devices() if devices is None else devices)
+    if not devices:
+        raise ValueError("devices = [] is invalid: give at least one JAX device (or None: all)")
+    if len(devices) > 1 and any(d.platform == "cpu" for d in devices):
+        if _has_reynolds_bearing(make_system, params_np):
+            if explicit:
+                raise ValueError(
+                    f"devices = {devices} is invalid for this model: a sweep with "
+                    "finite-difference (Reynolds) bearings cannot be sharded over several CPU "
+                    "host devices (jaxlib's batched tridiagonal solve deadlocks when two host "
+                    "devices run it at once); give one CPU device, or accelerators"
+                )
+            devices = devices[:1]
+    return devices
+
+
 def sweep(
     make_system: Callable[[Any], AbstractSystem],
     params,
@@ -383,12 +413,22 @@ def sweep(
     - `omega_range`: `(lo, hi)` [rad/s] for every point, an array `(N, 2)` (one range per point),
       or a function `point -> (lo, hi)` evaluated with NumPy before the sweep.
     - `chunk_size`: points per compiled call (default: all N, at most 64), rounded up to a
-      multiple of the device count. The last chunk is padded, so one program serves all.
+      multiple of the device count (one point per device on several CPU devices, see below).
+      The last chunk is padded, so one program serves all.
     - `n_scan`, `max_whirl_ratio`: as in `threshold_speed`; `route`: as in `hopf`.
     - `progress`: show a progress bar over the chunks (tqdm, on stderr).
     - `devices`: the JAX devices each chunk is sharded over (default `jax.devices()`: all of
       them); a single device runs the chunk as one `vmap`. The results do not depend on it
-      (to rounding: each device vectorises its own slice).
+      (to rounding: each device vectorises its own slice). On several CPU host devices
+      (`--xla_force_host_platform_device_count`) jaxlib's batched LAPACK kernels (eig, the
+      tridiagonal solve) split a batch over the CPU runtime's shared intra-op thread pool, and
+      with two host devices inside them at once both pool threads were seen blocked, each waiting
+      on work queued behind the other (a deadlock, 2 cores). So there each device takes one
+      point per chunk (every LAPACK batch then has one member, and the threshold scan's
+      eigenvalues are taken one speed at a time), and a model with finite-difference (Reynolds)
+      bearings, whose tridiagonal solves are batched over axial modes and pads whatever the
+      points, is not sharded: by default it runs on the first device, and an explicit list of
+      several CPU devices raises.
 
     **Returns:** `SweepResult`. Failed points are marked by `status`, never raised.
     """
@@ -406,12 +446,13 @@ def sweep(
         chunk_size = min(n, 64)
     if int(chunk_size) < 1:
         raise ValueError(f"chunk_size = {chunk_size!r} is invalid: must be >= 1")
-    devices = list(jax.devices() if devices is None else devices)
-    if not devices:
-        raise ValueError("devices = [] is invalid: give at least one JAX device (or None: all)")
+    devices = _sweep_devices(make_system, params_np, devices)
     n_dev = len(devices)
     mesh = Mesh(np.asarray(devices), (_AXIS,)) if n_dev > 1 else None
-    cs = int(math.ceil(int(chunk_size) / n_dev)) * n_dev
+    per_device = int(math.ceil(int(chunk_size) / n_dev))
+    if mesh is not None and any(d.platform == "cpu" for d in devices):
+        per_device = 1  # every LAPACK batch of one point: no split over the shared thread pool
+    cs = per_device * n_dev
     n_chunks = int(math.ceil(n / cs))
     total = n_chunks * cs
     pad = np.concatenate([np.arange(n), np.full(total - n, n - 1)]).astype(int)

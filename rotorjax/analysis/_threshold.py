@@ -134,7 +134,10 @@ def _threshold(system, lo, hi, n_scan, eq_solver, solver, max_steps, max_whirl_r
     q0 = equilibrium_guess(sys_s, omegas[0])
     qs, _, _, oks = _branch(sys_s, omegas, q0, eq_solver, max_steps)
     jacs = jax.vmap(lambda q, w: jacobian(sys_s, q, w))(qs, omegas)
-    growth, vecs, lams = jax.vmap(_growth, in_axes=(0, 0, None))(jacs, omegas, max_whirl_ratio)
+    # One eig per call (lax.map, not vmap): jaxlib's batched eig splits a batch over the CPU
+    # runtime's shared thread pool, which deadlocks when several host devices run it at once
+    # (a sweep sharded over CPU host devices, with one point per device).
+    growth, vecs, lams = jax.lax.map(lambda a: _growth(a[0], a[1], max_whirl_ratio), (jacs, omegas))
     growth = jnp.where(oks, growth, jnp.nan)
     # A bracket needs an equilibrium at both ends (NaN compares False).
     cross = (growth[:-1] < 0) & (growth[1:] >= 0)
