@@ -3,7 +3,8 @@
 Three ways to get (Ω_th, ω0, Re c1) at every point of a Γ line (K̄ = 5, Γ from 0.1 to 3, which
 crosses the change of type):
 
-1. `rotorjax.analysis.sweep`: one `jax.vmap` over all points (one chunk, compiled once);
+1. `rotorjax.analysis.sweep`: one `jax.vmap` per chunk of `--chunk` points (default: all points in
+   one chunk), compiled once;
 2. a Python loop of the jitted single-point analysis (the same `hopf` per point, compiled once);
 3. the paper's approach: per point, the equilibrium by Newton and the Jacobian by 1e-6 central
    finite differences, Ω_th by bisection on the sign of the least-damped real part from the same
@@ -61,10 +62,14 @@ def main():
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--points", type=int, default=None)
     ap.add_argument("--fd-points", type=int, default=4)
+    ap.add_argument(
+        "--chunk", type=int, default=None, help="points per compiled vmap call (default: all)"
+    )
     a = ap.parse_args()
     grid = (8, 32) if a.quick else (16, 64)
     n = a.points or (24 if a.quick else 200)
     gammas = np.geomspace(0.1, 3.0, n)
+    chunk = a.chunk or n
 
     def make(p):
         return presets.jeffcott_from_groups(gamma=p["gamma"], stiffness_bar=5.0, grid=grid)
@@ -77,12 +82,12 @@ def main():
         {"gamma": jnp.asarray(gammas * 1.001)},
         RANGE,
         n_scan=N_SCAN,
-        chunk_size=n,
+        chunk_size=chunk,
         progress=False,
     )
     first_vmap = time.perf_counter() - t0
     t0 = time.perf_counter()
-    res = analysis.sweep(make, params, RANGE, n_scan=N_SCAN, chunk_size=n, progress=False)
+    res = analysis.sweep(make, params, RANGE, n_scan=N_SCAN, chunk_size=chunk, progress=False)
     t_vmap = time.perf_counter() - t0
 
     # 2. loop of the jitted single analysis
@@ -165,6 +170,7 @@ def main():
         "machine": platform.platform(),
         "grid": list(grid),
         "points": n,
+        "chunk": chunk,
         "found": int(res.found.sum()),
         "types": {t: res.bifurcation_type.count(t) for t in set(res.bifurcation_type)},
         "vmap_s": t_vmap,
@@ -181,7 +187,7 @@ def main():
         "first_call_s": {"vmap": first_vmap, "loop": first_loop, "paper": first_fd},
     }
     print(f"Sweep throughput, Jeffcott on lemon bore {grid[0]}x{grid[1]}, {n} Γ points (K̄ = 5)")
-    print(f"  vmap sweep      {n / t_vmap:8.2f} points/s   ({t_vmap:.2f} s)")
+    print(f"  vmap sweep      {n / t_vmap:8.2f} points/s   ({t_vmap:.2f} s, chunks of {chunk})")
     print(
         f"  loop of jit     {n / t_loop:8.2f} points/s   ({t_loop:.2f} s)   vmap/loop = "
         f"{per_loop / per_vmap:.2f}x   (target >= 10x)"
