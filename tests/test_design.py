@@ -99,11 +99,9 @@ def test_normalised_l1_is_invariant_and_signed(system, conditions):
 
 def test_scan_survives_a_speed_without_equilibrium(system):
     """At preload 0.8 and L/D 0.7 this journal has no equilibrium inside the clearance at the
-    lowest scan speed (20 rad/s). The scan restarts each failed speed's successor from the last
-    converged state (here, none yet: the first speed's guess) instead of carrying the failed
-    iterate: before, every later speed failed too and the design was reported "stable throughout"
-    (Ω_th = NaN), which hid the optimum from a grid search. The failure stays at the low end (from
-    the first converged speed on, every speed converges) and Ω_th is found. Where no crossing
+    lowest scan speed (20 rad/s). The scan restarts from a fresh guess at the next speed instead of
+    carrying the failed iterate: before, every later speed failed too and the design was reported
+    "stable throughout" (Ω_th = NaN), which hid the optimum from a grid search. Where no crossing
     exists and some speeds have no equilibrium, the status says so."""
     from rotorjax.analysis import threshold_speed
     from rotorjax.analysis._threshold import FOUND, NO_EQUILIBRIUM
@@ -111,9 +109,7 @@ def test_scan_survives_a_speed_without_equilibrium(system):
     s = design.slenderness().set(design.preload().set(system, 0.8), 0.7)
     th = threshold_speed(s, OMEGA_RANGE, n_scan=N_SCAN, throw=False)
     g = np.asarray(th.scan_growth)
-    ok = np.isfinite(g)
-    first = int(np.argmax(ok))
-    assert not ok[0] and first <= 4 and np.all(ok[first:]), g
+    assert not np.isfinite(g[0]) and np.all(np.isfinite(g[2:])), g
     assert int(th.status) == FOUND, th.message
     assert 5000.0 < float(th.omega_th) < 20000.0
     low = threshold_speed(s, (20.0, 500.0), n_scan=N_SCAN, throw=False)

@@ -164,16 +164,19 @@ def equilibrium_branch(
 def _branch(system, omegas, q0, solver, max_steps):
     """Natural continuation along `omegas`. A speed whose solve failed (no equilibrium inside the
     clearance, e.g. a heavily loaded journal at a very low speed, or Newton not converged) does not
-    poison the rest: the next speed starts again from the last converged state, or from `q0` (the
-    guess at the first speed) when none has converged yet, instead of the failed iterate. (A fresh
-    `equilibrium_guess` per restart would be as good, but under `vmap` its `lax.cond` becomes a
-    select that computes the guess at every speed of every point: 5x the cost of a sweep.)"""
+    poison the rest: the next speed starts again from `equilibrium_guess` instead of the failed
+    iterate. (Under `vmap` the `lax.cond` becomes a select that computes the guess, a static
+    Levenberg–Marquardt solve, at every speed: 142 against 27 ms per point on an 8×32 Jeffcott
+    sweep. Restarting from the last converged state instead was tried and dropped: a mid-scan
+    failure then cascaded to every later speed and lost Hopf points on a preload grid.)"""
 
     def step(carry, om):
-        q, ok_prev, q_good = carry
-        start = jnp.where(ok_prev, q, q_good)
+        q, ok_prev = carry
+        start = jax.lax.cond(
+            ok_prev, lambda: q, lambda: equilibrium_guess(system, om).astype(q.dtype)
+        )
         q1, res, steps, ok, _ = _solve(system, om, start, solver, max_steps)
-        return (q1, ok, jnp.where(ok, q1, q_good)), (q1, res, steps, ok)
+        return (q1, ok), (q1, res, steps, ok)
 
-    _, out = jax.lax.scan(step, (q0, jnp.asarray(True), q0), omegas)
+    _, out = jax.lax.scan(step, (q0, jnp.asarray(True)), omegas)
     return out
