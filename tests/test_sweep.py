@@ -169,7 +169,7 @@ def lemon(point):
     return rj.presets.jeffcott_from_groups(
         gamma=point["gamma"], stiffness_bar=point["stiffness_bar"], grid=(8, 32))
 pn = {k: np.asarray(v) for k, v in params.items()}
-out["lemon_default_devices"] = len(_sweep_devices(lemon, pn, None))
+out["lemon_default_devices"] = len(_sweep_devices(lemon, pn, None)[0])
 try:
     sweep(lemon, params, ranges, devices=devs, **kw)
     out["lemon_explicit"] = "ran"

@@ -155,13 +155,6 @@ def _chunk(make_system, params, ranges, n_scan, max_whirl_ratio, route, mesh=Non
     return eqx.combine(arrays, static[0])
 
 
-def _strip_structure(tree):
-    return jax.tree_util.tree_map(
-        lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype) if type(x) is jax.ShapeDtypeStruct else x,
-        tree,
-    )
-
-
 @contextlib.contextmanager
 def _lineax_ignores_sharding():
     """While a sharded chunk is traced, lineax compares operand structures by shape and dtype only.
@@ -182,7 +175,12 @@ def _lineax_ignores_sharding():
         return
 
     def strip(tree):
-        return _strip_structure(original(tree))
+        return jax.tree_util.tree_map(
+            lambda x: (
+                jax.ShapeDtypeStruct(x.shape, x.dtype) if type(x) is jax.ShapeDtypeStruct else x
+            ),
+            original(tree),
+        )
 
     lm.strip_weak_dtype = strip
     try:
@@ -373,7 +371,8 @@ def _has_reynolds_bearing(make_system, params_np) -> bool:
 
 
 def _sweep_devices(make_system, params_np, devices):
-    """The devices a sweep shards over (see `sweep`'s `devices`)."""
+    """The devices a sweep shards over, and the most points per device and chunk (None: no
+    limit); see `sweep`'s `devices`."""
     explicit = devices is not None
     devices = list(jax.devices() if devices is None else devices)
     if not devices:
@@ -388,7 +387,9 @@ def _sweep_devices(make_system, params_np, devices):
                     "devices run it at once); give one CPU device, or accelerators"
                 )
             devices = devices[:1]
-    return devices
+    on_host = len(devices) > 1 and any(d.platform == "cpu" for d in devices)
+    # One point per device: every LAPACK batch has one member, never split over the shared pool.
+    return devices, (1 if on_host else None)
 
 
 def sweep(
@@ -446,13 +447,11 @@ def sweep(
         chunk_size = min(n, 64)
     if int(chunk_size) < 1:
         raise ValueError(f"chunk_size = {chunk_size!r} is invalid: must be >= 1")
-    devices = _sweep_devices(make_system, params_np, devices)
+    devices, max_per_device = _sweep_devices(make_system, params_np, devices)
     n_dev = len(devices)
     mesh = Mesh(np.asarray(devices), (_AXIS,)) if n_dev > 1 else None
     per_device = int(math.ceil(int(chunk_size) / n_dev))
-    if mesh is not None and any(d.platform == "cpu" for d in devices):
-        per_device = 1  # every LAPACK batch of one point: no split over the shared thread pool
-    cs = per_device * n_dev
+    cs = min(per_device, max_per_device or per_device) * n_dev
     n_chunks = int(math.ceil(n / cs))
     total = n_chunks * cs
     pad = np.concatenate([np.arange(n), np.full(total - n, n - 1)]).astype(int)

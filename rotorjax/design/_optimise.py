@@ -31,6 +31,7 @@ BFGS step is one jitted function, compiled once per problem structure and shared
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Sequence
 
@@ -371,6 +372,20 @@ def optimise(
         problem,
         (jnp.asarray(f_scale, dtype), jnp.asarray(c_scale, dtype)),
     )
+    finish = functools.partial(
+        _finish,
+        throw=throw,
+        problem=problem,
+        params=params,
+        system=system,
+        names=names,
+        qnames=qnames,
+        sides=sides,
+        c_index=c_index,
+        theta0=theta0,
+        vals0=vals0,
+        feasibility_tol=feasibility_tol,
+    )
     bad_start = [i for i in sorted(set(c_index)) if not math.isfinite(vals0[i])]
     if bad_start:
         # M = +∞ at z0 and every gradient is meaningless: BFGS cannot move, so do not start.
@@ -380,20 +395,10 @@ def optimise(
             + ". Give a start where every constrained quantity can be evaluated, or change "
             "omega_range / omega_operating"
         )
-        return _finish(
+        return finish(
             status="infeasible",
             feasible=False,
             message=message,
-            throw=throw,
-            problem=problem,
-            params=params,
-            system=system,
-            names=names,
-            qnames=qnames,
-            sides=sides,
-            theta0=theta0,
-            vals0=vals0,
-            feasibility_tol=feasibility_tol,
             hist=([np.asarray(z)], [vals0], [np.inf], [0]),
             n_eval=n_eval,
             n_outer=0,
@@ -460,20 +465,10 @@ def optimise(
         message = "converged: BFGS terminated and every constraint holds"
     else:
         message = f"stopped after {max_steps} BFGS steps per outer iteration; constraints hold"
-    return _finish(
+    return finish(
         status=status,
         feasible=feasible,
         message=message,
-        throw=throw,
-        problem=problem,
-        params=params,
-        system=system,
-        names=names,
-        qnames=qnames,
-        sides=sides,
-        theta0=theta0,
-        vals0=vals0,
-        feasibility_tol=feasibility_tol,
         hist=(hist_z, hist_vals, hist_merit, hist_outer),
         n_eval=n_eval,
         n_outer=n_outer,
@@ -492,6 +487,7 @@ def _finish(
     names,
     qnames,
     sides,
+    c_index,
     theta0,
     vals0,
     feasibility_tol,
@@ -507,8 +503,7 @@ def _finish(
     vals = vals_hist[-1]
     g = np.asarray(problem.violations(jnp.asarray(vals))) if sides else np.zeros(0)
     report = []
-    for (q, s, b), gi in zip(sides, g):
-        i = qnames.index(q)
+    for (q, s, b), gi, i in zip(sides, g, c_index):
         report.append(
             {
                 "quantity": q,
