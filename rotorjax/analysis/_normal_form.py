@@ -560,20 +560,25 @@ def _route1_core(
     Jz = J.astype(cdtype)
     eye = jnp.eye(n, dtype=cdtype)
 
-    # The forms on the fewest real directions (f is real, B and C symmetric). With q = a + ib:
-    #   B(q, q) = B(a,a) − B(b,b) + 2i B(a,b),   B(q, q̄) = B(a,a) + B(b,b)   (real),
-    #   C(q, q, q̄) = C(a,a,a) + C(a,b,b) + i (C(a,a,b) + C(b,b,b)),
-    # four third-order passes along (a,a,a), (b,b,b), (a,b,b), (b,a,a), whose primal outputs are
-    # B(a,a), B(b,b), B(a,b), B(a,b) (instead of 8 + 8 passes for the complex forms).
+    # The forms on the fewest real directions (f is real, B and C symmetric). With q = a + ib and
+    # u(θ) = Re(q e^{-iθ}) = a cos θ + b sin θ, the pure derivatives along u are trigonometric
+    # polynomials in θ:
+    #   D²f[u,u]   = ½ B(q,q̄) + ½ Re(B(q,q) e^{-2iθ}),
+    #   D³f[u,u,u] = ¾ Re(C(q,q,q̄) e^{-iθ}) + ¼ Re(C(q,q,q) e^{-3iθ}).
+    # Sampled at θ_k = 2πk/3 (k = 0, 1, 2) the discrete Fourier sums separate the harmonics exactly
+    # (e^{±3iθ_k} = 1 and Σ_k e^{±iθ_k} = Σ_k e^{±2iθ_k} = 0):
+    #   B(q,q̄) = (2/3) Σ_k D²f[u_k,u_k],   B(q,q) = (4/3) Σ_k e^{2iθ_k} D²f[u_k,u_k],
+    #   C(q,q,q̄) = (8/9) Σ_k e^{iθ_k} D³f[u_k,u_k,u_k].
+    # So three third-order passes, whose primal outputs are the D²f[u_k,u_k], give all three forms
+    # (instead of 8 + 8 passes for the complex forms).
     fx = lambda x: f(x, args)
     a, b = jnp.real(q), jnp.imag(q)
-    B2, C3 = _second_and_third(
-        fx, x0, jnp.stack([jnp.stack(t) for t in [(a, a, a), (b, b, b), (a, b, b), (b, a, a)]])
-    )
-    Baa, Bbb, Bab = B2[0], B2[1], 0.5 * (B2[2] + B2[3])
-    Bqq = (Baa - Bbb) + 2j * Bab
-    Bqqb = Baa + Bbb
-    Cqqqb = (C3[0] + C3[2]) + 1j * (C3[3] + C3[1])
+    theta = 2.0 * np.pi * np.arange(3) / 3.0
+    u = np.cos(theta)[:, None] * a + np.sin(theta)[:, None] * b
+    S2, T3 = _second_and_third(fx, x0, jnp.stack([u, u, u], axis=1))
+    Bqqb = (2.0 / 3.0) * jnp.sum(S2, axis=0)
+    Bqq = (4.0 / 3.0) * jnp.tensordot(jnp.asarray(np.exp(2j * theta), cdtype), S2, axes=1)
+    Cqqqb = (8.0 / 9.0) * jnp.tensordot(jnp.asarray(np.exp(1j * theta), cdtype), T3, axes=1)
 
     dot = lambda u, v: jnp.vdot(u, v)  # ⟨u, v⟩ = ūᵀ v
     proj = lambda v: v - dot(p, v) * q - dot(jnp.conj(p), v) * qb
