@@ -242,12 +242,9 @@ def flag_layer(values: Mapping[str, Any]) -> Layer:
     return {k: (v, "--" + k.replace("_", "-")) for k, v in values.items() if v is not None}
 
 
-def read_model(path) -> tuple[Layer, Layer]:
-    """Read a model file: the `[bearing]` and `[operating]` layers.
-
-    **Raises:** `ModelError` for a missing or unreadable file, a TOML syntax error (with its line),
-    a missing `[bearing]` table, or an unknown key in either table.
-    """
+def load_toml(path) -> tuple[Path, dict]:
+    """Read a TOML model file. **Returns** `(Path, table)`. **Raises:** `ModelError` (one line) for
+    a missing, unreadable or non-UTF-8 file, or a TOML syntax error (with its line)."""
     p = Path(path)
     try:
         with p.open("rb") as f:
@@ -262,6 +259,16 @@ def read_model(path) -> tuple[Layer, Layer]:
         raise ModelError(f"model file {str(p)!r} is not valid TOML: {e}") from None
     except UnicodeDecodeError:
         raise ModelError(f"model file {str(p)!r} is not UTF-8 text") from None
+    return p, data
+
+
+def read_model(path) -> tuple[Layer, Layer]:
+    """Read a model file: the `[bearing]` and `[operating]` layers.
+
+    **Raises:** `ModelError` for a missing or unreadable file, a TOML syntax error (with its line),
+    a missing `[bearing]` table, or an unknown key in either table.
+    """
+    p, data = load_toml(path)
     if "bearing" not in data:
         raise ModelError(f"model file {str(p)!r} has no [bearing] table")
     layers = []

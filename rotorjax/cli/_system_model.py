@@ -79,12 +79,10 @@ type = "lemon"                  # ... the `rotorjax bearing` keys
 from __future__ import annotations
 
 import dataclasses
-import tomllib
-from pathlib import Path
 from typing import Any
 
 from . import _model
-from ._model import RPM, BearingSpec, ModelError
+from ._model import RPM, BearingSpec, ModelError, load_toml
 
 KINDS = ("jeffcott", "rotor")
 MODEL_KEYS = ("kind", "name")
@@ -466,20 +464,7 @@ def read_system_model(path) -> SystemModel:
     **Raises:** `ModelError` (one line) for a missing or unreadable file, bad TOML, an unknown
     table or key, or a value outside its range, naming the key, the value and the valid range.
     """
-    p = Path(path)
-    try:
-        with p.open("rb") as f:
-            data = tomllib.load(f)
-    except FileNotFoundError:
-        raise ModelError(f"model file {str(p)!r} does not exist") from None
-    except IsADirectoryError:
-        raise ModelError(f"model file {str(p)!r} is a directory, not a TOML file") from None
-    except OSError as e:
-        raise ModelError(f"model file {str(p)!r} cannot be read: {e.strerror}") from None
-    except tomllib.TOMLDecodeError as e:
-        raise ModelError(f"model file {str(p)!r} is not valid TOML: {e}") from None
-    except UnicodeDecodeError:
-        raise ModelError(f"model file {str(p)!r} is not UTF-8 text") from None
+    p, data = load_toml(path)
     where = f"{p.name}: "
     if "model" not in data:
         raise ModelError(
