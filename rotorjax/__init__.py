@@ -3,11 +3,20 @@
 Layers, each a namespace: `bearing`, `rotor`, `system`, `analysis`, `design`, `presets`, `plot`,
 `cli`.
 The library never changes `jax_enable_x64`; the CLI, tests and notebooks turn it on.
+
+Importing rotorjax appends `_xla.SAFE_CPU_FLAGS` to `XLA_FLAGS` (unless `XLA_FLAGS` already sets
+either option): without them jaxlib's CPU runtime was seen to deadlock inside batched LAPACK
+tridiagonal solves on a 2-core host. They take effect only if JAX has not yet started its CPU
+backend, so import rotorjax before running any JAX computation.
 """
 
 import importlib.metadata
 
-from . import (
+from ._xla import apply_safe_cpu_flags as _apply_safe_cpu_flags
+
+_apply_safe_cpu_flags()  # before any submodule can start JAX's backend
+
+from . import (  # noqa: E402
     _dimensionless as dimensionless,  # noqa: F401  (public alias)
     analysis as analysis,
     bearing as bearing,

@@ -5,6 +5,8 @@ from __future__ import annotations
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import jax.tree_util as jtu
+import lineax as lx
 import optimistix as optx
 from jaxtyping import Array, Float
 
@@ -61,20 +63,96 @@ def _residual_fn(system):
     return residual
 
 
+class _ZeroRhsSolver(lx.AbstractLinearSolver):
+    """`inner` (optimistix's default for the implicit adjoint), except that a right-hand side of
+    exact zeros gets the exact solution zero, whatever the operator.
+
+    The reverse pass of a root find solves Jᵀ w = (cotangent of the root) at the root. A failed
+    solve's outputs are masked (NaN value, `converged`/`found` False), so the cotangent reaching
+    its root is exactly zero, and so is the exact w; but J there may be singular, and `inner`
+    would return NaN, which lineax turns into an error (reverse mode always solves with
+    `throw=True`), stopping an optimiser whose line search tried a design without a solution.
+    Any other right-hand side gets `inner`'s answer and status unchanged, so a singular adjoint
+    at a converged root still raises."""
+
+    inner: lx.AbstractLinearSolver = lx.AutoLinearSolver(well_posed=None)
+
+    def init(self, operator, options):
+        return self.inner.init(operator, options)
+
+    def compute(self, state, vector, options):
+        solution, result, stats = self.inner.compute(state, vector, options)
+        zero = jnp.all(jnp.stack([jnp.all(x == 0) for x in jtu.tree_leaves(vector)]))
+        solution = jtu.tree_map(lambda x: jnp.where(zero, jnp.zeros_like(x), x), solution)
+        return solution, lx.RESULTS.where(zero, lx.RESULTS.successful, result), stats
+
+    def transpose(self, state, options):
+        return self.inner.transpose(state, options)
+
+    def conj(self, state, options):
+        return self.inner.conj(state, options)
+
+    def assume_full_rank(self):
+        return self.inner.assume_full_rank()
+
+
+def _given_root(inputs):
+    _, y, _, _ = inputs  # (fn, y, args, while_loop): `ImplicitAdjoint.apply` adds the last
+    return y, None
+
+
+def _root_residual(root, _, inputs):
+    fn, _, args, _ = inputs
+    return fn(root, args)
+
+
+def _implicit_root(fn, y, args):
+    """`y`, a root of `fn(·, args) = 0`, differentiable with respect to `args` by the implicit
+    function theorem (optimistix `ImplicitAdjoint`, linearised at `y`, with `_ZeroRhsSolver`).
+
+    The root finds solve forward only, on `stop_gradient(args)`, and attach their derivative
+    here, so that a failed solve can be linearised at a finite stand-in `y` (its start) instead
+    of at its failed iterate: reverse mode multiplies ∂fn/∂args by the (zero) adjoint, and at a
+    NaN iterate NaN·0 = NaN. Where the solve converged, `y` is its root, and the derivative is
+    exactly the one `optimistix.root_find` gives."""
+    fn = eqx.filter_closure_convert(fn, y, args)
+    adjoint = optx.ImplicitAdjoint(linear_solver=_ZeroRhsSolver())
+    root, _ = adjoint.apply(
+        _given_root, _root_residual, (fn, jax.lax.stop_gradient(y), args), frozenset()
+    )
+    return root
+
+
+def _finite_or_zero(x):
+    """`x` with its non-finite entries 0, and no gradient: a stand-in start."""
+    return jax.lax.stop_gradient(jnp.where(jnp.isfinite(x), x, 0.0))
+
+
 @eqx.filter_jit
 def _solve(system, omega, q0, solver, max_steps):
+    """One Newton solve from `q0`. Returns `(q, residual, steps, ok, inside)`; `q` is the last
+    iterate whether or not it converged, differentiable (implicitly) only where `ok`: elsewhere
+    its gradient is exactly zero (see `_implicit_root`)."""
     idx = system.index
     disp = idx.displacements
     scale = _scale(system)
     residual = _residual_fn(system)
     args = (system.unchecked(), omega, scale)
-    sol = optx.root_find(
-        residual, solver, q0[disp] / scale, args=args, max_steps=max_steps, throw=False
-    )
-    q = jnp.zeros((idx.n,), q0.dtype).at[disp].set(sol.value * scale)
-    res = jnp.max(jnp.abs(residual(sol.value, args)))
-    inside = system.inside_clearance(q)
+    args_s = jax.lax.stop_gradient(args)
+    u0 = jax.lax.stop_gradient(q0[disp] / scale)
+    sol = optx.root_find(residual, solver, u0, args=args_s, max_steps=max_steps, throw=False)
+
+    def state(u, scale):
+        return jnp.zeros((idx.n,), u.dtype).at[disp].set(u * scale)
+
+    q_last = state(sol.value, args_s[2])
+    res = jnp.max(jnp.abs(residual(sol.value, args_s)))
+    inside = system.inside_clearance(q_last)
     ok = (sol.result == optx.RESULTS.successful) & (res < 1e-8) & inside
+    # A failed solve is linearised at its start (inside the clearance, finite) and reports its
+    # last iterate with no gradient: the double `where`, so that no NaN reaches a reverse pass.
+    u = _implicit_root(residual, jnp.where(ok, sol.value, _finite_or_zero(u0)), args)
+    q = jnp.where(ok, state(u, scale), q_last)
     return q, res, sol.stats["num_steps"], ok, inside
 
 

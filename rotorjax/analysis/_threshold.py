@@ -5,6 +5,7 @@ from __future__ import annotations
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import jax.tree_util as jtu
 import numpy as np
 import optimistix as optx
 from jaxtyping import Array
@@ -12,7 +13,7 @@ from jaxtyping import Array
 from .. import _validation as v
 from ..bearing._base import Scalar
 from ..system._base import AbstractSystem
-from ._equilibrium import _branch, equilibrium_guess
+from ._equilibrium import _branch, _finite_or_zero, _implicit_root, equilibrium_guess
 from ._stability import jacobian
 
 FOUND, NO_CROSSING, UNSTABLE_AT_START, NOT_CONVERGED = 0, 1, 2, 3
@@ -159,18 +160,21 @@ def _threshold(system, lo, hi, n_scan, eq_solver, solver, max_steps, max_whirl_r
         [q_guess[disp] / scale, jnp.stack([om_guess / om_ref, w0 / om_ref]), v0.real, v0.imag]
     )
     args = (system.unchecked(), scale, om_ref, c.real, c.imag)
+    args_s = jax.lax.stop_gradient(args)
     residual = _extended_residual(system)
     sol = optx.root_find(
-        residual, solver, jax.lax.stop_gradient(u0), args=args, max_steps=max_steps, throw=False
+        residual, solver, jax.lax.stop_gradient(u0), args=args_s, max_steps=max_steps, throw=False
     )
-    u = sol.value
-    res = _relative_residual(system.unchecked(), u, scale, om_ref, c)
-    q = jnp.zeros((n,), u.dtype).at[disp].set(u[: len(disp)] * scale)
-    om_th = u[len(disp)] * om_ref
-    w_th = u[len(disp) + 1] * om_ref
-    vec = u[len(disp) + 2 : len(disp) + 2 + n] + 1j * u[len(disp) + 2 + n :]
-    ok = (sol.result == optx.RESULTS.successful) & (res < 1e-8) & (om_th >= lo) & (om_th <= hi)
-    ok = ok & system.inside_clearance(q)
+
+    def unpack(u, scale, om_ref):
+        q = jnp.zeros((n,), u.dtype).at[disp].set(u[: len(disp)] * scale)
+        vec = u[len(disp) + 2 : len(disp) + 2 + n] + 1j * u[len(disp) + 2 + n :]
+        return q, u[len(disp)] * om_ref, u[len(disp) + 1] * om_ref, vec
+
+    res = _relative_residual(args_s[0], sol.value, args_s[1], args_s[2], c)
+    q_last, om_last, _, _ = unpack(sol.value, args_s[1], args_s[2])
+    ok = (sol.result == optx.RESULTS.successful) & (res < 1e-8) & (om_last >= lo) & (om_last <= hi)
+    ok = ok & system.inside_clearance(q_last)
     start_unstable = growth[0] >= 0
     status = jnp.where(
         any_cross,
@@ -182,6 +186,22 @@ def _threshold(system, lo, hi, n_scan, eq_solver, solver, max_steps, max_whirl_r
         ),
     )
     found = status == FOUND
+    # Without a Hopf point the implicit derivative is taken at a finite stand-in (the scan's start
+    # q, Ω = lo, ω = 0, v = 0), and the last iterate is reported with no gradient (the double
+    # `where`; see `_equilibrium._implicit_root`): the masked outputs' cotangents are exactly 0.
+    u_stand = jnp.concatenate(
+        [
+            _finite_or_zero(q0[disp] / args_s[1]),
+            jnp.stack([lo / om_ref, jnp.zeros_like(lo)]),
+            jnp.zeros((2 * n,), u0.dtype),
+        ]
+    )
+    u = _implicit_root(residual, jnp.where(found, sol.value, jax.lax.stop_gradient(u_stand)), args)
+    q, om_th, w_th, vec = jtu.tree_map(
+        lambda a, b: jnp.where(found, a, b),
+        unpack(u, scale, om_ref),
+        jax.lax.stop_gradient(unpack(sol.value, scale, om_ref)),
+    )
     return ThresholdResult(
         omega_th=jnp.where(found, om_th, jnp.nan),
         omega0=jnp.where(found, jnp.abs(w_th), jnp.nan),

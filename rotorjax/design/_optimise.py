@@ -140,15 +140,23 @@ def _apply(params, system, theta):
     return system
 
 
+def _merit_of(problem, vals, lam, rho):
+    f = problem.sign * vals[0] / problem.f_scale
+    g = problem.violations(vals)
+    psi = (jnp.maximum(0.0, lam + rho * g) ** 2 - lam**2) / (2.0 * rho)
+    return f + jnp.sum(psi)
+
+
 def _merit(z, args):
     problem, system, lam, rho = args
     theta = problem.design(z)
     vals = evaluate(_apply(problem.params, system, theta), problem.names, problem.conditions)
-    f = problem.sign * vals[0] / problem.f_scale
-    g = problem.violations(vals)
-    psi = (jnp.maximum(0.0, lam + rho * g) ** 2 - lam**2) / (2.0 * rho)
-    m = f + jnp.sum(psi)
-    return jnp.where(jnp.isfinite(m), m, jnp.inf), vals
+    ok = jnp.isfinite(_merit_of(problem, jax.lax.stop_gradient(vals), lam, rho))
+    # A failed trial design (a NaN quantity: an infinite violation) has M = +∞ and an exactly
+    # zero gradient: the double `where`, as in `evaluate` (the penalty's derivative at g = ∞ is
+    # ∞, and ∞·0 = NaN would reach the quantities' reverse passes).
+    safe = jnp.where(ok, vals, jnp.zeros_like(vals))
+    return jnp.where(ok, _merit_of(problem, safe, lam, rho), jnp.inf), vals
 
 
 @eqx.filter_jit
@@ -343,9 +351,8 @@ def optimise(
     lam = jnp.zeros((nc,), dtype)
     rho = jnp.asarray(rho0, dtype)
 
-    # The start, forward only: it sets the scales, and a failed solve there is reported below.
-    # (A reverse pass through a failed equilibrium would stop in the implicit adjoint's linear
-    # solve with an opaque "non-finite output" error.)
+    # The start, forward only: it sets the scales, and a failed solve there is reported below
+    # (its gradient would be exactly zero, and BFGS could not move).
     theta_start = np.asarray(problem.design(z))
     system_start = _apply(params, system, jnp.asarray(theta_start, dtype))
     vals0 = np.asarray(evaluate(system_start, problem.names, conditions))

@@ -33,7 +33,7 @@ import jax
 import jax.numpy as jnp
 
 from .. import _validation as v
-from ..analysis._equilibrium import equilibrium
+from ..analysis._equilibrium import _finite_or_zero, equilibrium, equilibrium_guess
 from ..analysis._hopf import hopf
 from ..analysis._normal_form import STATUS_MESSAGES as NORMAL_FORM_MESSAGES
 from ..analysis._stability import jacobian
@@ -287,6 +287,18 @@ def evaluate(system: AbstractSystem, names, conditions: Conditions) -> jax.Array
     c = conditions
     cache = {}
 
+    # Every quantity is `where(solve ok, quantity(x), NaN)` with x the solve's result where it
+    # succeeded and a finite stand-in (no gradient) where it failed: the double `where`. A single
+    # `where` would pass the failed (NaN) state on to the quantity, whose reverse pass then
+    # multiplies its NaN partials by the zero cotangent (NaN·0 = NaN) and poisons the gradient
+    # with respect to the design; with the stand-in the gradient there is exactly zero.
+    def start():
+        """The equilibrium's start at Ω_op (each bearing's static solution: inside the
+        clearance), the stand-in state."""
+        if "start" not in cache:
+            cache["start"] = equilibrium_guess(jax.lax.stop_gradient(system), c.omega_operating)
+        return cache["start"]
+
     def th():
         if "th" not in cache:
             cache["th"] = threshold_speed(
@@ -300,33 +312,56 @@ def evaluate(system: AbstractSystem, names, conditions: Conditions) -> jax.Array
 
     def eq():
         if "eq" not in cache:
-            r = equilibrium(system, c.omega_operating, throw=False)
-            cache["eq"] = jnp.where(r.converged, r.q, jnp.nan)
+            r = equilibrium(system, c.omega_operating, guess=start(), throw=False)
+            cache["eq"] = r.converged, jnp.where(r.converged, r.q, _finite_or_zero(start()))
         return cache["eq"]
+
+    def at_eq(quantity):
+        ok, q = eq()
+        return jnp.where(ok, quantity(q), jnp.nan)
 
     out = []
     for n in names:
         if n == "threshold":
-            val = th().omega_th
+            val = th().omega_th  # NaN, with a zero gradient, without a Hopf point
         elif n == "margin":
             val = th().omega_th / c.omega_operating
         elif n == "l1":
             t = th()
-            h = hopf(system, c.omega_range, threshold=t, throw=False)
+            h = hopf(system, c.omega_range, threshold=_stand_in_threshold(t, start()), throw=False)
             ok = t.found & (h.coefficients.status == 0)
             val = jnp.where(ok, _normalised_l1_of(h, c.bearing), jnp.nan)
         elif n == "log_decrement":
-            val = _modes_log_decrement(
-                system.unchecked(), eq(), c.omega_operating, c.max_whirl_ratio
+            val = at_eq(
+                lambda q: _modes_log_decrement(
+                    system.unchecked(), q, c.omega_operating, c.max_whirl_ratio
+                )
             )
         elif n == "min_film":
-            val = _min_film_of(system, eq())
+            val = at_eq(lambda q: _min_film_of(system, q))
         elif n == "max_pressure":
-            val = _max_pressure_of(system, eq(), c.omega_operating)
+            val = at_eq(lambda q: _max_pressure_of(system, q, c.omega_operating))
         else:
-            val = jnp.max(system.eccentricity_ratios(eq()))
+            val = at_eq(lambda q: jnp.max(system.eccentricity_ratios(q)))
         out.append(jnp.asarray(val, dtype=jnp.result_type(float)))
     return jnp.stack(out)
+
+
+def _stand_in_threshold(t, q_start):
+    """`t` where it holds a Hopf point; else `t` with a finite stand-in point for the normal form
+    (the state `q_start`, a unit eigenvector guess, ω0 = 1 rad/s; no gradient), whose ℓ̂ is then
+    masked: the double `where` of `evaluate`."""
+    found = t.found
+    v_stand = jnp.ones_like(t.eigenvector) / jnp.sqrt(t.eigenvector.shape[0])
+    return eqx.tree_at(
+        lambda r: (r.q, r.eigenvector, r.omega0),
+        t,
+        (
+            jnp.where(found, t.q, _finite_or_zero(q_start)),
+            jnp.where(found, t.eigenvector, v_stand),
+            jnp.where(found, t.omega0, 1.0),
+        ),
+    )
 
 
 # --------------------------------------------------------------------------------------------------
