@@ -193,9 +193,9 @@ def bench_model(name, system, omega_range, n_scan, repeats):
     route1 = lambda: (
         hopf_coefficients(_field, x0, args, omega0=th.omega0, jacobian=_field_jacobian).c1
     )
-    guess = (1j * th.omega0, th.eigenvector)
+    pair = (1j * th.omega0, th.eigenvector)  # exact, as `hopf` passes it (no eig, no Newton)
     route1_guess = lambda: (
-        hopf_coefficients(_field, x0, args, eigen_guess=guess, jacobian=_field_jacobian).c1
+        hopf_coefficients(_field, x0, args, eigenpair=pair, jacobian=_field_jacobian).c1
     )
     route2 = lambda: hopf_coefficients_hassard(_field, x0, args, omega0=th.omega0).kuznetsov().c1
     compile_s = {}

@@ -553,6 +553,36 @@ def test_grad_eigenpair_matches_central_difference():
     np.testing.assert_allclose(jvp, fd, rtol=1e-6, atol=1e-8)
 
 
+def test_exact_eigenpair_is_used_as_is_with_its_derivatives():
+    """`eigenpair=` (an exact pair carrying its own derivatives, as `hopf` passes the threshold
+    solve's) gives the refined pair and its derivative without Newton steps; a scaled q is
+    renormalised; c1 equals the default route's."""
+    f, args, _ = normal_form_field("4d")
+    J0 = np.asarray(jax.jacfwd(f)(jnp.zeros(4), args))
+    dJ = np.random.default_rng(5).standard_normal((4, 4))
+
+    def both(t):
+        J = jnp.asarray(J0) + t * dJ
+        ref = critical_eigenpair(J)  # differentiable (Newton from eig)
+        given = critical_eigenpair(J, eigenpair=(ref.eigenvalue, (2.0 - 0.5j) * ref.q))
+        obs = lambda pr: jnp.stack(
+            [pr.omega0, jnp.real(pr.q[1]), jnp.imag(pr.q[2]), jnp.real(jnp.vdot(pr.p, dJ[0]))]
+        )
+        return obs(ref), obs(given)
+
+    ref, given = both(0.0)
+    np.testing.assert_allclose(np.asarray(given), np.asarray(ref), rtol=1e-13, atol=1e-14)
+    d_ref, d_given = jax.jacfwd(both)(0.0)
+    np.testing.assert_allclose(np.asarray(d_given), np.asarray(d_ref), rtol=1e-10, atol=1e-12)
+    assert float(jnp.max(jnp.abs(d_ref))) > 1e-2  # the derivative is not trivially zero
+
+    ref_c = hopf_coefficients(f, jnp.zeros(4), args)
+    exact_c = hopf_coefficients(f, jnp.zeros(4), args, eigenpair=(ref_c.eigenvalue, 3.0 * ref_c.q))
+    assert _rel(exact_c.c1, ref_c.c1) < 1e-12
+    with pytest.raises(ValueError, match="not both"):
+        critical_eigenpair(jnp.asarray(J0), eigen_guess=(1j, ref_c.q), eigenpair=(1j, ref_c.q))
+
+
 # --------------------------------------------------------------------------------------------------
 # Errors
 # --------------------------------------------------------------------------------------------------

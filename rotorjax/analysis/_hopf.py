@@ -147,11 +147,12 @@ class HopfResult(eqx.Module):
         return 2 * self.epsilon(omega) * jnp.abs(self.coefficients.q[i])
 
 
-def eigenvalue_derivative(system: AbstractSystem, q_star, omega, q, p):
+def eigenvalue_derivative(system: AbstractSystem, q_star, omega, q, p, J=None):
     """λ′(Ω) = ⟨p, (dJ/dΩ) q⟩ along the equilibrium branch, with ⟨p, q⟩ = 1:
-    dJ/dΩ = ∂J/∂Ω + ∂J/∂q·dq*/dΩ, dq*/dΩ = −J⁻¹ ∂f/∂Ω (all by autodiff)."""
+    dJ/dΩ = ∂J/∂Ω + ∂J/∂q·dq*/dΩ, dq*/dΩ = −J⁻¹ ∂f/∂Ω (all by autodiff). `J`: the Jacobian at
+    (q*, Ω) when the caller has it (default: computed here)."""
     f = lambda z, w: system.f(z, w)
-    J = system.jacobian(q_star, omega)
+    J = system.jacobian(q_star, omega) if J is None else J
     df_dw = jax.jvp(lambda w: f(q_star, w), (omega,), (jnp.ones_like(omega),))[1]
     dq = -jnp.linalg.solve(J, df_dw)
 
@@ -211,14 +212,21 @@ def _hopf_core(system, th, route, throw):
     om_safe = jnp.where(found, om, th.scan_omegas[0])
     w0_safe = jnp.where(found, th.omega0, 1.0)
     args = (system.unchecked(), om_safe)
-    guess = (1j * w0_safe, th.eigenvector)
+    J = _field_jacobian(th.q, args)  # one J serves the normal form and λ′
     if route == "kuznetsov":
+        # The threshold solve's (iω0, v) is an exact eigenpair of this J, with the implicit
+        # derivatives of that solve: no eig and no Newton refinement are needed.
         co = hopf_coefficients(
-            _field, th.q, args, eigen_guess=guess, jacobian=_field_jacobian, throw=False
+            _field,
+            th.q,
+            args,
+            eigenpair=(1j * w0_safe, th.eigenvector),
+            jacobian=lambda x, a: J,
+            throw=False,
         )
     else:
         co = hopf_coefficients_hassard(_field, th.q, args, omega0=w0_safe, throw=False).kuznetsov()
-    lam_p = eigenvalue_derivative(system.unchecked(), th.q, om_safe, co.q, co.p)
+    lam_p = eigenvalue_derivative(system.unchecked(), th.q, om_safe, co.q, co.p, J=J)
     a, wp = jnp.real(lam_p), jnp.imag(lam_p)
     c1 = co.c1
     mu2 = -jnp.real(c1) / a

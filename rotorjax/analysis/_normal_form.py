@@ -231,6 +231,7 @@ def critical_eigenpair(
     *,
     omega0=None,
     eigen_guess: tuple[Any, Any] | None = None,
+    eigenpair: tuple[Any, Any] | None = None,
     newton_steps: int = 3,
     axis_tol: float = 1e-6,
     sep_tol: float = 1e-6,
@@ -255,7 +256,11 @@ def critical_eigenpair(
     - `omega0`: optional guess of ω0 [rad/s]; the eigenvalue nearest `iω0` is taken. Without it,
       the eigenvalue with Im λ > 0 nearest the imaginary axis is taken.
     - `eigen_guess`: optional `(λ, q)` guess; skips `eig` (and the eigenvalue checks).
-    - `newton_steps`: Newton refinements (static; ≥ 2 for exact derivatives).
+    - `eigenpair`: optional `(λ, q)` that already solves `J q = λ q` to working accuracy and
+      carries its own exact derivatives (e.g. `threshold_speed`'s, from the implicit adjoint of
+      its solve): used as is, without `eig` or Newton (only the phase and norm of q are fixed);
+      its residual is still checked. Give at most one of `eigen_guess` and `eigenpair`.
+    - `newton_steps`: Newton refinements of a guess (static; ≥ 2 for exact derivatives).
     - `axis_tol`: the pair counts as critical when |Re λ| ≤ axis_tol·|λ|.
     - `sep_tol`: simplicity: every other eigenvalue lies farther than sep_tol·|λ| from λ, and all
       but the conjugate partner have |Re λ_k| > sep_tol·|λ|.
@@ -272,13 +277,22 @@ def critical_eigenpair(
         raise ValueError(f"J must be a square matrix, got shape {J.shape}")
     if J.shape[0] < 2:
         raise ValueError(f"a Hopf bifurcation needs n >= 2 state variables, got n = {J.shape[0]}")
-    pair, residual = _pair_core(J, omega0, eigen_guess, newton_steps, axis_tol, sep_tol)
+    guess, exact = _guess_or_pair(eigen_guess, eigenpair)
+    pair, residual = _pair_core(J, omega0, guess, newton_steps, axis_tol, sep_tol, exact)
     return _enforce(pair, pair.status, pair.eigenvalues, residual, throw)
 
 
+def _guess_or_pair(eigen_guess, eigenpair):
+    """(the starting pair, whether it is exact) from the two mutually exclusive arguments."""
+    if eigen_guess is not None and eigenpair is not None:
+        raise ValueError("give eigen_guess (a guess to refine) or eigenpair (exact), not both")
+    return (eigen_guess, False) if eigenpair is None else (eigenpair, True)
+
+
 @eqx.filter_jit
-def _pair_core(J, omega0, eigen_guess, newton_steps, axis_tol, sep_tol):
-    """`critical_eigenpair` without the raising; returns (pair, relative residual)."""
+def _pair_core(J, omega0, eigen_guess, newton_steps, axis_tol, sep_tol, exact=False):
+    """`critical_eigenpair` without the raising; returns (pair, relative residual). `exact`:
+    `eigen_guess` is an exact pair with its own derivatives (no stop_gradient, no Newton)."""
     n = J.shape[0]
     cdtype = jnp.result_type(J.dtype, jnp.complex64)
     Jc = jax.lax.stop_gradient(J)
@@ -292,13 +306,15 @@ def _pair_core(J, omega0, eigen_guess, newton_steps, axis_tol, sep_tol):
         lams = jnp.full((n,), jnp.nan, dtype=cdtype)
         V = jnp.full((n, n), jnp.nan, dtype=cdtype)
         status = jnp.asarray(0)
-    lam0 = jax.lax.stop_gradient(lam0.astype(cdtype))
-    cvec = jax.lax.stop_gradient(_fix_phase(q0.astype(cdtype)))
+    lam0 = lam0.astype(cdtype)
+    cvec = _fix_phase(q0.astype(cdtype))
+    if not exact:
+        lam0, cvec = jax.lax.stop_gradient((lam0, cvec))
 
     Jz = J.astype(cdtype)
     eye = jnp.eye(n, dtype=cdtype)
     q, lam = cvec, lam0
-    for _ in range(newton_steps):
+    for _ in range(0 if exact else newton_steps):
         res = jnp.concatenate([Jz @ q - lam * q, jnp.conj(cvec) @ q[:, None] - 1.0])
         top = jnp.concatenate([Jz - lam * eye, -q[:, None]], axis=1)
         bottom = jnp.concatenate([jnp.conj(cvec), jnp.zeros((1,), cdtype)])[None, :]
@@ -496,6 +512,7 @@ def hopf_coefficients(
     omega0=None,
     q_scale=1.0,
     eigen_guess: tuple[Any, Any] | None = None,
+    eigenpair: tuple[Any, Any] | None = None,
     newton_steps: int = 3,
     axis_tol: float = 1e-6,
     sep_tol: float = 1e-6,
@@ -524,7 +541,8 @@ def hopf_coefficients(
     - `omega0`: optional guess of ω0 [rad/s] to pick the pair (see `critical_eigenpair`).
     - `q_scale`: complex κ; the coefficients are computed with `q = κ q_K`, `p = p_K/κ̄`
       (default 1: Kuznetsov normalisation).
-    - `eigen_guess`, `newton_steps`, `axis_tol`, `sep_tol`, `throw`: see `critical_eigenpair`.
+    - `eigen_guess`, `eigenpair`, `newton_steps`, `axis_tol`, `sep_tol`, `throw`: see
+      `critical_eigenpair`.
     - `jacobian`: optional `jacobian(x, args) -> ∂f/∂x`, exact, for a field with structure that
       `jax.jacfwd(f)` cannot see (a module-level function, so the compiled core is reused; e.g.
       `AbstractSystem.jacobian`). Default: `jax.jacfwd(f)`.
@@ -536,20 +554,31 @@ def hopf_coefficients(
     """
     x0 = _check_field(f, x0, args)
     args, omega0, q_scale = _arrayify((args, omega0, q_scale))
+    guess, exact = _guess_or_pair(eigen_guess, eigenpair)
     result, eigenvalues, residual = _route1_core(
-        f, x0, args, omega0, q_scale, eigen_guess, newton_steps, axis_tol, sep_tol, jacobian
+        f, x0, args, omega0, q_scale, guess, newton_steps, axis_tol, sep_tol, jacobian, exact
     )
     return _enforce(result, result.status, eigenvalues, residual, throw)
 
 
 @eqx.filter_jit
 def _route1_core(
-    f, x0, args, omega0, q_scale, eigen_guess, newton_steps, axis_tol, sep_tol, jacobian=None
+    f,
+    x0,
+    args,
+    omega0,
+    q_scale,
+    eigen_guess,
+    newton_steps,
+    axis_tol,
+    sep_tol,
+    jacobian=None,
+    exact=False,
 ):
     _check_output(f, x0, args)
     n = x0.shape[0]
     J = jax.jacfwd(f)(x0, args) if jacobian is None else jacobian(x0, args)
-    pair, residual = _pair_core(J, omega0, eigen_guess, newton_steps, axis_tol, sep_tol)
+    pair, residual = _pair_core(J, omega0, eigen_guess, newton_steps, axis_tol, sep_tol, exact)
     cdtype = pair.q.dtype
     kappa = jnp.asarray(q_scale, dtype=cdtype)
     q = kappa * pair.q
