@@ -172,7 +172,9 @@ def equilibrium(
     bearing's own static solution (a damped Newton, Levenberg–Marquardt, inside the clearance)
     under its rigid-support load: close enough that the full Newton stays inside the film. For a
     branch, pass the previous `q` as `guess` (continuation; see `equilibrium_branch`).
-    Differentiable by the implicit function theorem (optimistix `ImplicitAdjoint`).
+    Differentiable by the implicit function theorem (optimistix `ImplicitAdjoint`); where the
+    solve failed (`converged` False, with `throw=False`), `q` is the last iterate and its
+    gradient is exactly zero.
 
     **Arguments:**
     - `system`: any system. `omega`: speed [rad/s], > 0.
@@ -238,21 +240,43 @@ def equilibrium_branch(
     )
 
 
+def _restart(system, omega, q, needed):
+    """`equilibrium_guess(system, omega)` where `needed`, else `q`; a Newton start, so without
+    gradient (the solve's implicit derivative does not depend on its start).
+
+    Under `vmap`, `lax.cond` with a batched predicate becomes a select that computes the guess (a
+    static Levenberg–Marquardt solve) for every member at every speed. A `while_loop` with a
+    batched predicate runs its body only while some member needs it: zero times on a sweep
+    without failures. Ω is threaded through the loop state and tied to the guess, because XLA's
+    while-loop invariant code motion otherwise hoists the guess, which depends on loop-invariant
+    values only, out of the loop and computes it anyway. Measured on 24 Jeffcott points (8×32,
+    24 scan speeds, none failing), vmapped: 145 ms per point with `lax.cond`, 122–132 ms with the
+    hoisted loop, 18 ms with this one (a scan with no restart at all: 20 ms)."""
+    system, omega, q = jax.lax.stop_gradient((system, omega, q))
+
+    def body(state):
+        _, _, om = state
+        guess = equilibrium_guess(system, om).astype(q.dtype)
+        # `om` unchanged, but now a function of the guess (x == x is False for NaN, so XLA
+        # cannot fold it): the next iteration's guess is no longer loop-invariant.
+        return guess, jnp.asarray(False), jnp.where(guess[0] == guess[0], om, om + 1.0)
+
+    start, _, _ = jax.lax.while_loop(lambda s: s[1], body, (q, needed, omega))
+    return start
+
+
 @eqx.filter_jit
 def _branch(system, omegas, q0, solver, max_steps):
     """Natural continuation along `omegas`. A speed whose solve failed (no equilibrium inside the
     clearance, e.g. a heavily loaded journal at a very low speed, or Newton not converged) does not
     poison the rest: the next speed starts again from `equilibrium_guess` instead of the failed
-    iterate. (Under `vmap` the `lax.cond` becomes a select that computes the guess, a static
-    Levenberg–Marquardt solve, at every speed: 142 against 27 ms per point on an 8×32 Jeffcott
-    sweep. Restarting from the last converged state instead was tried and dropped: a mid-scan
-    failure then cascaded to every later speed and lost Hopf points on a preload grid.)"""
+    iterate (`_restart`, which computes that guess only where it is needed, also under `vmap`).
+    Restarting from the last converged state instead was tried and dropped: a mid-scan failure
+    then cascaded to every later speed and lost Hopf points on a preload grid."""
 
     def step(carry, om):
         q, ok_prev = carry
-        start = jax.lax.cond(
-            ok_prev, lambda: q, lambda: equilibrium_guess(system, om).astype(q.dtype)
-        )
+        start = _restart(system, om, q, ~ok_prev)
         q1, res, steps, ok, _ = _solve(system, om, start, solver, max_steps)
         return (q1, ok), (q1, res, steps, ok)
 
