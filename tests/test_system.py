@@ -203,6 +203,33 @@ def test_vmap_over_parameters_equals_loop(lemon_jeffcott):
     np.testing.assert_allclose(np.array(batched), np.array(looped), rtol=1e-10)
 
 
+@pytest.mark.slow
+def test_vmapped_branch_restarts_only_after_a_failed_speed():
+    """At preload 0.8 and L/D 0.7 this journal has no equilibrium inside the clearance at 20 rad/s;
+    the next speed restarts from a fresh guess. Batched with a design that never fails (the
+    restart's while_loop runs for the batch, its result is kept for the failed member only), each
+    member equals its own unbatched branch. Slow only for the ~30 s compile of both branches."""
+    base = rj.presets.jeffcott_from_groups(gamma=0.1, stiffness_bar=5.0, grid=(8, 32))
+    omegas = jnp.linspace(20.0, 2000.0, 5)
+
+    def branch(m):
+        s = rj.design.slenderness().set(rj.design.preload().set(base, m), 0.7)
+        br = rj.analysis.equilibrium_branch(s, omegas, throw=False)
+        return br.q, br.converged
+
+    ms = jnp.asarray([0.5, 0.8])
+    qs, oks = jax.vmap(branch)(ms)
+    for i, m in enumerate(ms):
+        q1, ok1 = branch(m)
+        np.testing.assert_array_equal(np.asarray(oks[i]), np.asarray(ok1))
+        good = np.asarray(ok1)
+        np.testing.assert_allclose(
+            np.asarray(qs[i])[good], np.asarray(q1)[good], rtol=1e-10, atol=1e-14
+        )
+    assert np.asarray(oks[0]).all()
+    assert list(np.asarray(oks[1])) == [False, True, True, True, True]
+
+
 def test_no_crossing_is_a_clear_result(lemon_jeffcott):
     r = threshold_speed(lemon_jeffcott, (50.0, 150.0), n_scan=4, throw=False)
     assert not bool(r.found) and "no Hopf crossing" in r.message
