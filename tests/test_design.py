@@ -331,3 +331,120 @@ def test_bad_input_names_the_argument(system, conditions):
         design.pedestal_stiffness().get(
             jeffcott_from_groups(gamma=0.1, stiffness_bar=5.0, grid=GRID)
         )
+
+
+# --------------------------------------------------------------------------------------------------
+# Failed solves: NaN values with exactly zero gradients; real gradients unchanged
+
+EQUILIBRIUM_QUANTITIES = ["min_film", "log_decrement"]  # the others are also functions of q*
+
+
+@eqx.filter_jit
+def _equilibrium_quantities(system, conditions, theta):
+    """`EQUILIBRIUM_QUANTITIES` of `system` with `PARAMS` set to θ, compiled once for both tests
+    below (jitted: eager evaluation op by op compiled for twice as long)."""
+    return design.as_function(system, PARAMS, EQUILIBRIUM_QUANTITIES, conditions)(theta)
+
+
+_equilibrium_jacobian = eqx.filter_jit(jax.jacrev(_equilibrium_quantities, argnums=2))
+
+
+def _no_equilibrium_at_20(system):
+    """θ (`PARAMS`) with preload 0.8 and L/D 0.7: no equilibrium inside the clearance at
+    20 rad/s (see the scan test), and no Hopf crossing in (20, 500) rad/s. (A θ rather than a
+    system, so that the compiled functions of the nominal system serve.)"""
+    assert [p.name for p in PARAMS[2:4]] == ["preload", "slenderness"]
+    return _theta0(system).at[2].set(0.8).at[3].set(0.7)
+
+
+def test_equilibrium_gradients_match_central_difference(system, conditions):
+    """What was changed for failed solves (the implicit adjoint linearised at a stand-in where a
+    solve fails, its zero-right-hand-side linear solver, the masked quantities) leaves real
+    gradients alone: at the nominal design the Jacobian of the equilibrium quantities with
+    respect to the five parameters equals central differences. Relative step 1e-5: truncation
+    O(1e-10), and the Newton tolerance (1e-11, relative) over the step, O(1e-6); so rtol 1e-5,
+    with entries below 1e-7 of their row's largest (in units of the quantity per relative change
+    of the parameter: h_min does not depend on the pedestal stiffness) compared absolutely."""
+    fn = lambda t: _equilibrium_quantities(system, conditions, t)
+    theta = _theta0(system)
+    ad = np.asarray(_equilibrium_jacobian(system, conditions, theta)) * np.asarray(theta)
+    fd = np.empty_like(ad)
+    for i in range(len(PARAMS)):
+        h = 1e-5 * float(theta[i])
+        e = jnp.zeros(len(PARAMS)).at[i].set(h)
+        fd[:, i] = (np.asarray(fn(theta + e)) - np.asarray(fn(theta - e))) / 2e-5
+    for name, a, f in zip(EQUILIBRIUM_QUANTITIES, ad, fd):
+        print(f"\nθ d{name}/dθ: grad {a}, FD {f}")
+        np.testing.assert_allclose(a, f, rtol=1e-5, atol=1e-7 * np.abs(f).max(), err_msg=name)
+
+
+def test_failed_solves_are_nan_with_zero_gradient(system):
+    """Where the equilibrium at Ω_op or the Hopf point cannot be found, every quantity is NaN
+    (the contract; the log decrement was +∞ here, "infinitely stable", from the eigenvalues of a
+    NaN Jacobian), and its gradient with respect to every design parameter is exactly 0: not NaN,
+    and not an error. Each masked root receives a zero cotangent, and its implicit adjoint is
+    linearised at a finite stand-in. Before, the reverse pass stopped in lineax's "A linear solver
+    returned non-finite (NaN or inf) output" (the implicit adjoint at the failed root). `jacrev`
+    batches the reverse pass (`vmap`), as a batched optimiser or sweep would."""
+    from rotorjax.analysis import equilibrium, threshold_speed
+
+    theta = _no_equilibrium_at_20(system)
+    c = design.Conditions((20.0, 500.0), 20.0, n_scan=N_SCAN)
+    fn = design.as_function(system, PARAMS, ["threshold"], c)  # as in _check_gradient
+    val, g = jax.value_and_grad(lambda t: fn(t)[0])(theta)
+    assert np.isnan(float(val))
+    np.testing.assert_array_equal(np.asarray(g), 0.0)
+    vals = np.asarray(_equilibrium_quantities(system, c, theta))
+    assert np.all(np.isnan(vals)), dict(zip(EQUILIBRIUM_QUANTITIES, vals))
+    np.testing.assert_array_equal(np.asarray(_equilibrium_jacobian(system, c, theta)), 0.0)
+    # the analyses still report the failure, and the failed iterate, as before
+    s = design.slenderness().set(design.preload().set(system, 0.8), 0.7)
+    r = equilibrium(s, 20.0, throw=False)
+    assert not bool(r.converged) and not bool(s.inside_clearance(r.q))
+    assert not bool(threshold_speed(s, (20.0, 500.0), n_scan=N_SCAN, throw=False).found)
+
+
+@pytest.mark.slow
+def test_normalised_l1_without_hopf_point_is_nan_with_zero_gradient(system):
+    """ℓ̂ where no Hopf point is found: NaN, gradient exactly 0 (the normal form runs at a finite
+    stand-in point, then is masked). Slow for the reverse pass through the normal form (shared
+    with the finite-difference test above when the module runs)."""
+    c = design.Conditions((20.0, 500.0), 20.0, n_scan=N_SCAN)
+    fn = design.as_function(system, PARAMS, ["l1"], c)
+    val, g = jax.value_and_grad(lambda t: fn(t)[0])(_no_equilibrium_at_20(system))
+    assert np.isnan(float(val))
+    np.testing.assert_array_equal(np.asarray(g), 0.0)
+
+
+@pytest.mark.slow
+def test_optimise_line_search_crosses_designs_without_equilibrium(system):
+    """Maximise Ω_th over the preload subject to δ(20 rad/s) ≥ 0 at L/D 0.7: Ω_th grows with the
+    preload, but above a preload of about 0.62 there is no equilibrium at 20 rad/s, so BFGS's
+    trial steps land where δ cannot be evaluated. They are rejected (M = +∞) and the run
+    completes inside the region with an equilibrium. Before, a failed equilibrium gave δ = +∞
+    ("satisfied"), the trial was accepted, and its gradient stopped in the implicit adjoint's
+    linear solve (EquinoxRuntimeError: "A linear solver returned non-finite output"). Slow:
+    one BFGS step of Ω_th and δ compiles for 30 s to 1 min on a 2-core machine."""
+    s = design.slenderness().set(system, 0.7)
+    r = design.optimise(
+        s,
+        [design.preload()],
+        "threshold",
+        [design.Constraint("log_decrement", lower=0.0)],
+        [(0.2, 0.85)],
+        omega_range=OMEGA_RANGE,
+        omega_operating=20.0,
+        start=[0.4],
+        n_scan=N_SCAN,
+        max_steps=10,
+        max_outer=1,
+    )
+    print(f"\n{r.message}; preload {r.history['design'][:, 0]}; {r.n_evaluations} evaluations")
+    assert r.feasible and r.status in ("converged", "max_steps")
+    assert r.n_evaluations > len(r.history["objective"])  # some trials were rejected
+    assert not np.any(np.isnan(r.history["values"]))
+    assert 0.5 < r.design["preload"] < 0.65 and r.objective > 2 * r.objective_start
+    fn = design.as_function(
+        s, [design.preload()], ["log_decrement"], design.Conditions(OMEGA_RANGE, 20.0)
+    )
+    assert np.isnan(float(fn(jnp.asarray([0.7]))[0]))  # beyond it: no equilibrium

@@ -67,13 +67,13 @@ class _ZeroRhsSolver(lx.AbstractLinearSolver):
     """`inner` (optimistix's default for the implicit adjoint), except that a right-hand side of
     exact zeros gets the exact solution zero, whatever the operator.
 
-    The reverse pass of a root find solves Jᵀ w = (cotangent of the root) at the root. A failed
-    solve's outputs are masked (NaN value, `converged`/`found` False), so the cotangent reaching
-    its root is exactly zero, and so is the exact w; but J there may be singular, and `inner`
-    would return NaN, which lineax turns into an error (reverse mode always solves with
-    `throw=True`), stopping an optimiser whose line search tried a design without a solution.
-    Any other right-hand side gets `inner`'s answer and status unchanged, so a singular adjoint
-    at a converged root still raises."""
+    The reverse pass of a root find solves Jᵀ w = (cotangent of the root). A failed solve's
+    outputs are masked (NaN value, `converged`/`found` False), so the cotangent reaching its root
+    is exactly zero, and so is the exact w. But J is evaluated at the failed iterate (NaN), or at
+    the stand-in `_implicit_root` is given instead, where it may be singular; `inner` would
+    return NaN there, which lineax turns into an error (a reverse pass always solves with
+    `throw=True`). Any other right-hand side gets `inner`'s answer and status unchanged, so a
+    singular adjoint at a converged root still raises. (Under `vmap` the test is per member.)"""
 
     inner: lx.AbstractLinearSolver = lx.AutoLinearSolver(well_posed=None)
 
@@ -114,7 +114,8 @@ def _implicit_root(fn, y, args):
     here, so that a failed solve can be linearised at a finite stand-in `y` (its start) instead
     of at its failed iterate: reverse mode multiplies ∂fn/∂args by the (zero) adjoint, and at a
     NaN iterate NaN·0 = NaN. Where the solve converged, `y` is its root, and the derivative is
-    exactly the one `optimistix.root_find` gives."""
+    exactly the one `optimistix.root_find` gives. Call it inside `filter_jit` (as the solves do),
+    so that the leaves of `args` are arrays."""
     fn = eqx.filter_closure_convert(fn, y, args)
     adjoint = optx.ImplicitAdjoint(linear_solver=_ZeroRhsSolver())
     root, _ = adjoint.apply(

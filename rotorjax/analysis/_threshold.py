@@ -232,7 +232,8 @@ def threshold_speed(
     scan of `n_scan` speeds over `omega_range` (equilibrium continuation and eigenvalues; the first
     speed where the least-damped oscillatory mode's real part changes sign brackets the root).
     `jax.grad` of Ω_th with respect to any field of the system goes through the implicit function
-    theorem (optimistix `ImplicitAdjoint`), not through the Newton iterations.
+    theorem (optimistix `ImplicitAdjoint`), not through the Newton iterations. Without a Hopf
+    point (`throw=False`) every field's gradient is exactly zero.
 
     **Arguments:**
     - `system`: any system. `omega_range=(lo, hi)` [rad/s], 0 < lo < hi.

@@ -9,6 +9,15 @@ linear system with the transposed Jacobian at the root instead of unrolling Newt
 `lax.while_loop` of unknown length could not be reverse-differentiated at all). The bracketing
 scan of `threshold_speed` is under `stop_gradient`: it only starts Newton.
 
+**Failed solves** (with `throw=False`, and always in `evaluate`): the quantity is NaN and its
+gradient exactly zero, the exact derivative of a masked output. Two things make it so. The
+quantity is computed at a finite stand-in where the solve failed and then masked (the "double
+`where`"; with the failed iterate itself, its reverse pass would multiply NaN partials by the
+zero cotangent). And the solves attach their implicit derivative at a finite point where they
+failed, with a linear solver that answers a zero right-hand side by zero
+(`analysis._equilibrium._implicit_root`): the adjoint at a failed root otherwise stopped the reverse
+pass with lineax's "A linear solver returned non-finite (NaN or inf) output".
+
 **The normalised first Lyapunov coefficient** ℓ̂. The raw c1 (and l1 = Re c1/ω0) scale with the
 eigenvector's normalisation (c1 → |κ|²c1 for q → κq) and with the units of the state vector, so
 neither is a design objective. ℓ̂ refers the cubic term to the journal orbit measured in
@@ -91,8 +100,25 @@ def margin(
     return th / jnp.asarray(omega_operating)
 
 
-def _equilibrium_q(system, omega, throw):
-    return equilibrium(system, omega, throw=throw).q
+def _equilibrium_state(system, omega, throw):
+    """(converged, q): the equilibrium at `omega` where it converged; else a finite stand-in, the
+    solve's own start (inside the clearance), with no gradient."""
+    q0 = equilibrium_guess(jax.lax.stop_gradient(system), omega)
+    r = equilibrium(system, omega, guess=q0, throw=throw)
+    return r.converged, jnp.where(r.converged, r.q, _finite_or_zero(q0))
+
+
+def _at_equilibrium(system, omega, throw, quantity):
+    """`quantity(q*)` at the equilibrium q* at `omega`; NaN where it was not found (with
+    `throw=False`), with a gradient of exactly zero there.
+
+    The double `where`: where the solve failed, `quantity` runs at the stand-in of
+    `_equilibrium_state` and its value is masked. Passing the failed iterate (NaN, or outside the
+    clearance) on instead would give a meaningless value, or +∞ for the log decrement (no
+    eigenvalue of a NaN Jacobian is in the band), and its reverse pass would multiply NaN partials
+    by the zero cotangent (NaN·0 = NaN)."""
+    ok, q = _equilibrium_state(system, omega, throw)
+    return jnp.where(ok, quantity(q), jnp.nan)
 
 
 def _whirl_band(lam, omega, max_whirl_ratio):
@@ -119,8 +145,12 @@ def log_decrement(
     whirling below `max_whirl_ratio`·Ω, as `threshold_speed` scans them); δ > 0 is stable.
     Differentiable through the equilibrium (implicit) and the eigenvalue (JAX's `eig` rule)."""
     omega = jnp.asarray(omega_operating, dtype=jnp.result_type(float))
-    q = _equilibrium_q(system, omega, throw)
-    return _modes_log_decrement(system.unchecked(), q, omega, max_whirl_ratio)
+    return _at_equilibrium(
+        system,
+        omega,
+        throw,
+        lambda q: _modes_log_decrement(system.unchecked(), q, omega, max_whirl_ratio),
+    )
 
 
 def _normalised_l1_of(h, bearing: int):
@@ -149,15 +179,27 @@ def normalised_l1(
     """ℓ̂ = Re c1·c_b²/(2ρ²ω0) at the Hopf point (see the module docstring): the invariant,
     dimensionless cubic coefficient of the journal orbit radius (in clearances) of bearing
     `bearing`, per radian of whirl. ℓ̂ < 0: supercritical; ℓ̂ > 0: subcritical. `n_scan` and
-    `max_whirl_ratio` go to the threshold search (`analysis.threshold_speed`)."""
-    h = hopf(
+    `max_whirl_ratio` go to the threshold search (`analysis.threshold_speed`). NaN where no Hopf
+    point is found or its normal form fails (with `throw=False`), with a zero gradient there."""
+    t = threshold_speed(
         system,
         _range(omega_range),
         n_scan=n_scan,
         max_whirl_ratio=max_whirl_ratio,
         throw=throw,
     )
-    return _normalised_l1_of(h, bearing)
+    return _l1_at(system, t, bearing, throw)
+
+
+def _l1_at(system, t, bearing, throw):
+    """ℓ̂ at the Hopf point of the threshold result `t`, NaN where there is none or its normal form
+    fails. The double `where`: without a Hopf point the normal form runs at a finite stand-in
+    (`_stand_in_threshold`) and is masked, so that its reverse pass sends exactly zero to the
+    design."""
+    q_start = equilibrium_guess(jax.lax.stop_gradient(system), t.scan_omegas[0])
+    h = hopf(system, threshold=_stand_in_threshold(t, q_start), throw=throw)
+    ok = t.found & (h.coefficients.status == 0)
+    return jnp.where(ok, _normalised_l1_of(h, bearing), jnp.nan)
 
 
 def _relative(system, q):
@@ -178,7 +220,7 @@ def min_film(system, omega_operating, *, throw: bool = True):
     """The smallest film thickness h_min [m] over all bearings at the equilibrium at
     `omega_operating` [rad/s] (exact between grid nodes for finite-difference bearings)."""
     omega = jnp.asarray(omega_operating, dtype=jnp.result_type(float))
-    return _min_film_of(system, _equilibrium_q(system, omega, throw))
+    return _at_equilibrium(system, omega, throw, lambda q: _min_film_of(system, q))
 
 
 def _max_pressure_of(system, q, omega):
@@ -199,14 +241,14 @@ def max_pressure(system, omega_operating, *, throw: bool = True):
     [rad/s]: the largest nodal value of the finite-difference field (Gümbel: the positive part).
     Differentiable almost everywhere (the gradient of the largest node's pressure)."""
     omega = jnp.asarray(omega_operating, dtype=jnp.result_type(float))
-    return _max_pressure_of(system, _equilibrium_q(system, omega, throw), omega)
+    return _at_equilibrium(system, omega, throw, lambda q: _max_pressure_of(system, q, omega))
 
 
 def static_eccentricity(system, omega_operating, *, throw: bool = True):
     """The largest journal eccentricity ratio ε = e/c_b over the bearings at the equilibrium at
     `omega_operating` [rad/s]."""
     omega = jnp.asarray(omega_operating, dtype=jnp.result_type(float))
-    return jnp.max(system.eccentricity_ratios(_equilibrium_q(system, omega, throw)))
+    return _at_equilibrium(system, omega, throw, lambda q: jnp.max(system.eccentricity_ratios(q)))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -281,23 +323,11 @@ def evaluate(system: AbstractSystem, names, conditions: Conditions) -> jax.Array
 
     One equilibrium at Ω_op and one Hopf-point solve (and, for "l1", one normal form) are shared
     by all of them. Never raises on a failed solve: a quantity whose solve failed is NaN (for use
-    under `jit`, `vmap` and inside optimisers, which treat NaN as a rejected step). Pure and
-    differentiable like the single functions above."""
+    under `jit`, `vmap` and inside optimisers, which treat NaN as a rejected step), and its
+    gradient there is exactly zero. Pure and differentiable like the single functions above."""
     names = tuple(check_quantity(n) for n in names)
     c = conditions
     cache = {}
-
-    # Every quantity is `where(solve ok, quantity(x), NaN)` with x the solve's result where it
-    # succeeded and a finite stand-in (no gradient) where it failed: the double `where`. A single
-    # `where` would pass the failed (NaN) state on to the quantity, whose reverse pass then
-    # multiplies its NaN partials by the zero cotangent (NaN·0 = NaN) and poisons the gradient
-    # with respect to the design; with the stand-in the gradient there is exactly zero.
-    def start():
-        """The equilibrium's start at Ω_op (each bearing's static solution: inside the
-        clearance), the stand-in state."""
-        if "start" not in cache:
-            cache["start"] = equilibrium_guess(jax.lax.stop_gradient(system), c.omega_operating)
-        return cache["start"]
 
     def th():
         if "th" not in cache:
@@ -310,14 +340,10 @@ def evaluate(system: AbstractSystem, names, conditions: Conditions) -> jax.Array
             )
         return cache["th"]
 
-    def eq():
-        if "eq" not in cache:
-            r = equilibrium(system, c.omega_operating, guess=start(), throw=False)
-            cache["eq"] = r.converged, jnp.where(r.converged, r.q, _finite_or_zero(start()))
-        return cache["eq"]
-
     def at_eq(quantity):
-        ok, q = eq()
+        if "eq" not in cache:
+            cache["eq"] = _equilibrium_state(system, c.omega_operating, False)
+        ok, q = cache["eq"]
         return jnp.where(ok, quantity(q), jnp.nan)
 
     out = []
@@ -327,10 +353,7 @@ def evaluate(system: AbstractSystem, names, conditions: Conditions) -> jax.Array
         elif n == "margin":
             val = th().omega_th / c.omega_operating
         elif n == "l1":
-            t = th()
-            h = hopf(system, c.omega_range, threshold=_stand_in_threshold(t, start()), throw=False)
-            ok = t.found & (h.coefficients.status == 0)
-            val = jnp.where(ok, _normalised_l1_of(h, c.bearing), jnp.nan)
+            val = _l1_at(system, th(), c.bearing, False)
         elif n == "log_decrement":
             val = at_eq(
                 lambda q: _modes_log_decrement(
@@ -349,10 +372,14 @@ def evaluate(system: AbstractSystem, names, conditions: Conditions) -> jax.Array
 
 def _stand_in_threshold(t, q_start):
     """`t` where it holds a Hopf point; else `t` with a finite stand-in point for the normal form
-    (the state `q_start`, a unit eigenvector guess, ω0 = 1 rad/s; no gradient), whose ℓ̂ is then
-    masked: the double `where` of `evaluate`."""
+    (the state `q_start`, ω0 = 1 rad/s and a fixed vector v; no gradient), whose ℓ̂ is then
+    masked: the double `where` of `evaluate`. The components of v all differ, so that no journal
+    stands still relative to its pedestal (ρ = 0 would make ℓ̂ 0/0 there)."""
     found = t.found
-    v_stand = jnp.ones_like(t.eigenvector) / jnp.sqrt(t.eigenvector.shape[0])
+    n = t.eigenvector.shape[0]
+    v_stand = jnp.arange(1, n + 1, dtype=t.eigenvector.dtype) / math.sqrt(
+        n * (n + 1) * (2 * n + 1) / 6
+    )
     return eqx.tree_at(
         lambda r: (r.q, r.eigenvector, r.omega0),
         t,
