@@ -153,8 +153,10 @@ def _merit(z, args):
     vals = evaluate(_apply(problem.params, system, theta), problem.names, problem.conditions)
     ok = jnp.isfinite(_merit_of(problem, jax.lax.stop_gradient(vals), lam, rho))
     # A failed trial design (a NaN quantity: an infinite violation) has M = +∞ and an exactly
-    # zero gradient: the double `where`, as in `evaluate` (the penalty's derivative at g = ∞ is
-    # ∞, and ∞·0 = NaN would reach the quantities' reverse passes).
+    # zero gradient: the double `where`, as in `evaluate` (the penalty's derivative at g = +∞ is
+    # ∞, and ∞·0 = NaN would be sent back to the violations). BFGS differentiates accepted
+    # points only (optimistix takes the gradient inside a `lax.cond` on acceptance), but under
+    # `vmap` that `cond` is a select that differentiates every trial.
     safe = jnp.where(ok, vals, jnp.zeros_like(vals))
     return jnp.where(ok, _merit_of(problem, safe, lam, rho), jnp.inf), vals
 
