@@ -94,18 +94,17 @@ def _real_derivative(fx, x0, dirs):
     return g(x0)
 
 
-def _second_and_third(fx, x0, triples):
-    """(D²f(x0)[d1, d2], D³f(x0)[d1, d2, d3]) for each real triple (d1, d2, d3) (stacked along
-    axis 0), from one third-order nested jvp per triple: the primal output of the outermost pass
-    is the second derivative, so both orders cost one pass."""
+def _second_and_third(fx, x0, dirs):
+    """(D²f(x0)[u, u], D³f(x0)[u, u, u]) for each real direction u (stacked along axis 0), from
+    one third-order nested jvp per direction: the primal output of the outermost pass is the
+    second derivative, so both orders cost one pass."""
 
-    def one(ds):
-        d1, d2, d3 = ds[0], ds[1], ds[2]
-        g1 = lambda x: jax.jvp(fx, (x,), (d1,))[1]
-        g2 = lambda x: jax.jvp(g1, (x,), (d2,))[1]
-        return jax.jvp(g2, (x0,), (d3,))
+    def one(u):
+        g1 = lambda x: jax.jvp(fx, (x,), (u,))[1]
+        g2 = lambda x: jax.jvp(g1, (x,), (u,))[1]
+        return jax.jvp(g2, (x0,), (u,))
 
-    return jax.vmap(one)(triples)
+    return jax.vmap(one)(dirs)
 
 
 def _second(fx, x0, pairs):
@@ -604,7 +603,7 @@ def _route1_core(
     a, b = jnp.real(q), jnp.imag(q)
     theta = 2.0 * np.pi * np.arange(3) / 3.0
     u = np.cos(theta)[:, None] * a + np.sin(theta)[:, None] * b
-    S2, T3 = _second_and_third(fx, x0, jnp.stack([u, u, u], axis=1))
+    S2, T3 = _second_and_third(fx, x0, u)
     Bqqb = (2.0 / 3.0) * jnp.sum(S2, axis=0)
     Bqq = (4.0 / 3.0) * jnp.tensordot(jnp.asarray(np.exp(2j * theta), cdtype), S2, axes=1)
     Cqqqb = (8.0 / 9.0) * jnp.tensordot(jnp.asarray(np.exp(1j * theta), cdtype), T3, axes=1)

@@ -172,7 +172,8 @@ def _threshold(system, lo, hi, n_scan, eq_solver, solver, max_steps, max_whirl_r
         return q, u[len(disp)] * om_ref, u[len(disp) + 1] * om_ref, vec
 
     res = _relative_residual(args_s[0], sol.value, args_s[1], args_s[2], c)
-    q_last, om_last, _, _ = unpack(sol.value, args_s[1], args_s[2])
+    last = unpack(sol.value, args_s[1], args_s[2])  # the last iterate, without gradient
+    q_last, om_last = last[0], last[1]
     ok = (sol.result == optx.RESULTS.successful) & (res < 1e-8) & (om_last >= lo) & (om_last <= hi)
     ok = ok & system.inside_clearance(q_last)
     start_unstable = growth[0] >= 0
@@ -200,7 +201,7 @@ def _threshold(system, lo, hi, n_scan, eq_solver, solver, max_steps, max_whirl_r
     q, om_th, w_th, vec = jtu.tree_map(
         lambda a, b: jnp.where(found, a, b),
         unpack(u, scale, om_ref),
-        jax.lax.stop_gradient(unpack(sol.value, scale, om_ref)),
+        last,
     )
     return ThresholdResult(
         omega_th=jnp.where(found, om_th, jnp.nan),

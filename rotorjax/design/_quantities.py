@@ -117,7 +117,12 @@ def _at_equilibrium(system, omega, throw, quantity):
     clearance) on instead would give a meaningless value, or +∞ for the log decrement (no
     eigenvalue of a NaN Jacobian is in the band), and its reverse pass would multiply NaN partials
     by the zero cotangent (NaN·0 = NaN)."""
-    ok, q = _equilibrium_state(system, omega, throw)
+    return _masked(_equilibrium_state(system, omega, throw), quantity)
+
+
+def _masked(state, quantity):
+    """`quantity(q)` where the solve converged, else NaN; `state` = (converged, q)."""
+    ok, q = state
     return jnp.where(ok, quantity(q), jnp.nan)
 
 
@@ -343,8 +348,7 @@ def evaluate(system: AbstractSystem, names, conditions: Conditions) -> jax.Array
     def at_eq(quantity):
         if "eq" not in cache:
             cache["eq"] = _equilibrium_state(system, c.omega_operating, False)
-        ok, q = cache["eq"]
-        return jnp.where(ok, quantity(q), jnp.nan)
+        return _masked(cache["eq"], quantity)
 
     out = []
     for n in names:
