@@ -552,7 +552,8 @@ def hopf_coefficients(
     simple critical pair, with the eigenvalues in the message.
     """
     x0 = _check_field(f, x0, args)
-    args, omega0, q_scale = _arrayify((args, omega0, q_scale))
+    # args apart: the default q_scale = 1.0 would otherwise send a large Module down the rebuild path
+    args, (omega0, q_scale) = _arrayify(args), _arrayify((omega0, q_scale))
     guess, exact = _guess_or_pair(eigen_guess, eigenpair)
     result, eigenvalues, residual = _route1_core(
         f, x0, args, omega0, q_scale, guess, newton_steps, axis_tol, sep_tol, jacobian, exact
@@ -804,7 +805,7 @@ def hopf_coefficients_hassard(
     **Raises:** as `hopf_coefficients`.
     """
     x0 = _check_field(f, x0, args)
-    args, omega0 = _arrayify((args, omega0))
+    args, omega0 = _arrayify(args), _arrayify(omega0)
     result, eigenvalues, residual = _route2_core(
         f, x0, args, omega0, pivot, newton_steps, axis_tol, sep_tol
     )

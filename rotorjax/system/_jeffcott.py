@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import equinox as eqx
 import jax.numpy as jnp
 
 from .. import _dimensionless as dimensionless, _validation as v
@@ -35,7 +36,8 @@ class JeffcottSystem(AbstractSystem):
     pedestals: tuple[Pedestal | None, ...]
     unbalance: Unbalance | None
     foundation: AbstractFoundationMotion | None
-    g: float
+    g: float = eqx.field(static=True)  # static: as a Python-float leaf it made every eager call
+    # rebuild the Module to make it an array (`_arrayify`); g is never varied or differentiated
 
     def __init__(
         self,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array
@@ -30,7 +31,8 @@ class RotorBearingSystem(AbstractSystem):
     pedestals: tuple[Pedestal | None, ...]
     unbalance: tuple[Unbalance, ...]
     foundation: AbstractFoundationMotion | None
-    g: float
+    g: float = eqx.field(static=True)  # static: as a Python-float leaf it made every eager call
+    # rebuild the Module to make it an array (`_arrayify`); g is never varied or differentiated
     _a0: Array
     _a_gyro: Array
     _b: Array
