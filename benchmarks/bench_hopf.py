@@ -5,8 +5,9 @@ Two models: the Jeffcott rotor on lemon-bore bearings (K̄ = 5, Γ = 0.1, preloa
 larger rotor, the paper's rotor class 4 (generator, TTMM, two lemon-bore bearings on pedestals,
 n = 96) from `rotorjax.presets.rotor_class(4)`, both on (8, 32) Reynolds grids. The Hopf point
 (q*, Ω_th) comes from `rotorjax.analysis.threshold_speed` (not timed); then each method computes
-c1 there. Timings are medians of repeats, compile excluded (reported apart); ratios are measured in
-the same run. Accuracy is |c1 − c1_route1|/|c1_route1| in Kuznetsov normalisation (|q| = 1).
+c1 there. Timings are medians over interleaved rounds (each round times every method in turn, a
+cheap one several times), compile excluded (reported apart); ratios are measured in the same run.
+Accuracy is |c1 − c1_route1|/|c1_route1| in Kuznetsov normalisation (|q| = 1).
 
 The finite-difference (FD) method is written here, as the paper describes it: J and the second
 and third derivatives of F = P⁻¹ f(q* + P y) by central differences (nested for the higher ones)
@@ -17,7 +18,8 @@ called from Python, as a MATLAB-style code would) and "FD batched" evaluates all
 in tests/test_hopf.py) is reported for accuracy.
 
     .venv/bin/python benchmarks/bench_hopf.py            # full
-    .venv/bin/python benchmarks/bench_hopf.py --quick    # fewer repeats, Jeffcott + class 4
+    .venv/bin/python benchmarks/bench_hopf.py --quick    # fewer rounds, Jeffcott + class 4
+    .venv/bin/python benchmarks/bench_hopf.py --xla-defaults   # XLA's default optimisation
 
 Output: a table on stdout and benchmarks/out/hopf.json.
 """
@@ -29,15 +31,18 @@ import itertools
 import json
 import os
 import platform
+import sys
 import time
 from pathlib import Path
 
 from rotorjax._xla import apply_fast_compile_flags, apply_safe_cpu_flags
 
 # Before JAX starts: the gtsv deadlock guard (the 96-state class-4 model hung without it) and the
-# fast-compile flags (the three methods' run times are what is compared; compile is not timed).
+# fast-compile flags that the CLI and the tests run with (--xla-defaults: XLA's defaults, as a plain
+# library script gets them; compile is not timed either way).
 apply_safe_cpu_flags()
-apply_fast_compile_flags()
+if "--xla-defaults" not in sys.argv:
+    apply_fast_compile_flags()
 
 import jax  # noqa: E402
 
@@ -167,16 +172,32 @@ class FDAppendix2:
 # --------------------------------------------------------------------------------------------------
 
 
-def _median_time(fn, repeats):
-    ts = []
-    for _ in range(repeats):
+def _interleaved_times(fns, rounds):
+    """Median time [s] and interquartile range of each function in `fns` (name → fn), measured in
+    `rounds` interleaved rounds: every round times each function in turn, so a change in the
+    machine's load during the run reaches all methods alike and the ratios stay fair. Within a
+    round a cheap function is called several times (about 50 ms of calls, at most 10), so that its
+    median rests on as many samples as the timer's resolution and the noise need."""
+    inner = {}
+    for key, fn in fns.items():
         t = time.perf_counter()
         jax.block_until_ready(fn())
-        ts.append(time.perf_counter() - t)
-    return float(np.median(ts))
+        inner[key] = int(np.clip(round(0.05 / max(time.perf_counter() - t, 1e-6)), 1, 10))
+    samples = {key: [] for key in fns}
+    for _ in range(rounds):
+        for key, fn in fns.items():
+            for _ in range(inner[key]):
+                t = time.perf_counter()
+                jax.block_until_ready(fn())
+                samples[key].append(time.perf_counter() - t)
+    out = {}
+    for key, ts in samples.items():
+        q1, med, q3 = np.percentile(ts, [25, 50, 75])
+        out[key] = dict(time_s=float(med), iqr_s=[float(q1), float(q3)], samples=len(ts))
+    return out
 
 
-def bench_model(name, system, omega_range, n_scan, repeats):
+def bench_model(name, system, omega_range, n_scan, rounds):
     print(f"\n== {name}: n = {system.index.n} states", flush=True)
     t = time.perf_counter()
     th = threshold_speed(system, omega_range, n_scan=n_scan)
@@ -212,34 +233,31 @@ def bench_model(name, system, omega_range, n_scan, repeats):
     fd_batch.warm(fd_batch.n_points())
     compile_s["FD (f, vmap f)"] = time.perf_counter() - t
 
-    rows = {}
-    rows["route 1 (Kuznetsov, jvp)"] = dict(time_s=_median_time(route1, repeats), c1=c1_ref)
-    rows["route 1, pair from threshold"] = dict(
-        time_s=_median_time(route1_guess, repeats), c1=complex(route1_guess())
-    )
-    rows["route 2 (Appendix 2, autodiff)"] = dict(
-        time_s=_median_time(route2, repeats), c1=complex(route2())
-    )
     steps = {
         "FD batched, h = 1e-6 (paper)": (fd_batch, 1e-6),
         "FD loop, h = 1e-6 (paper)": (fd_loop, 1e-6),
         "FD batched, h = 5e-4 c_b": (fd_batch, 5e-4 * c),
     }
-    for key, (fd, h) in steps.items():
-        fd_repeats = max(1, repeats // 3) if not fd.batched else repeats
-        rows[key] = dict(
-            time_s=_median_time(lambda fd=fd, h=h: fd.c1(h), fd_repeats), c1=complex(fd.c1(h))
-        )
+    fns = {
+        "route 1 (Kuznetsov, jvp)": route1,
+        "route 1, pair from threshold": route1_guess,
+        "route 2 (Appendix 2, autodiff)": route2,
+    }
+    fns.update({key: (lambda fd=fd, h=h: fd.c1(h)) for key, (fd, h) in steps.items()})
+    rows = _interleaved_times(fns, rounds)
+    for key, fn in fns.items():
+        rows[key]["c1"] = complex(fn())
     t1 = rows["route 1 (Kuznetsov, jvp)"]["time_s"]
     print(
-        f"   {'method':34s} {'time':>10s} {'÷ route 1':>10s} {'|Δc1|/|c1|':>11s}   c1 (Kuznetsov)"
+        f"   {'method':34s} {'median':>10s} {'÷ route 1':>10s} {'|Δc1|/|c1|':>11s}   c1 (Kuznetsov)"
     )
     for key, r in rows.items():
         r["ratio_to_route1"] = r["time_s"] / t1
         r["rel_error"] = abs(r["c1"] - c1_ref) / abs(c1_ref)
+        q1, q3 = (1e3 * t for t in r["iqr_s"])
         print(
             f"   {key:34s} {r['time_s'] * 1e3:8.2f} ms {r['ratio_to_route1']:9.1f}× {r['rel_error']:11.2e}   "
-            f"{r['c1']:.6e}"
+            f"{r['c1']:.6e}   (quartiles {q1:.2f}–{q3:.2f} ms, {r['samples']} samples)"
         )
     t1g = rows["route 1, pair from threshold"]["time_s"]
     for key in ("FD batched, h = 1e-6 (paper)", "FD loop, h = 1e-6 (paper)"):
@@ -264,7 +282,13 @@ def bench_model(name, system, omega_range, n_scan, repeats):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="fewer repeats")
+    ap.add_argument("--quick", action="store_true", help="fewer rounds")
+    ap.add_argument(
+        "--xla-defaults",
+        action="store_true",
+        help="XLA's default optimisation (what a plain library script gets) instead of the "
+        "fast-compile flags that the CLI and the tests apply",
+    )
     ap.add_argument(
         "--segments",
         type=int,
@@ -273,14 +297,14 @@ def main():
     )
     ap.add_argument("--jeffcott-only", action="store_true", help="skip the larger rotor")
     a = ap.parse_args()
-    repeats = 5 if a.quick else 21
+    rounds = 5 if a.quick else 15
     out = {}
     out["jeffcott"] = bench_model(
         "Jeffcott rotor, lemon bore (K̄ = 5, Γ = 0.1)",
         jeffcott_from_groups(gamma=0.1, stiffness_bar=5.0, grid=GRID),
         (20.0, 20000.0),
         40,
-        repeats,
+        rounds,
     )
     if not a.jeffcott_only:
         out["rotor_class_4"] = bench_model(
@@ -288,13 +312,14 @@ def main():
             rotor_class(4, grid=GRID, n_segments=a.segments),
             (20.0, 2000.0),
             24,
-            max(3, repeats // 3),
+            rounds,
         )
     out["machine"] = dict(
         cpus=os.cpu_count(),
         platform=platform.platform(),
         jax=jax.__version__,
         device=str(jax.devices()[0]),
+        xla_flags=os.environ.get("XLA_FLAGS", ""),
     )
     OUT.mkdir(exist_ok=True)
     (OUT / "hopf.json").write_text(json.dumps(out, indent=2))
