@@ -180,9 +180,12 @@ def _interleaved_times(fns, rounds):
     median rests on as many samples as the timer's resolution and the noise need."""
     inner = {}
     for key, fn in fns.items():
-        t = time.perf_counter()
-        jax.block_until_ready(fn())
-        inner[key] = int(np.clip(round(0.05 / max(time.perf_counter() - t, 1e-6)), 1, 10))
+        ts = []
+        for _ in range(3):  # the fastest of three calls sets the count (one call can be disturbed)
+            t = time.perf_counter()
+            jax.block_until_ready(fn())
+            ts.append(time.perf_counter() - t)
+        inner[key] = int(np.clip(round(0.05 / max(min(ts), 1e-6)), 1, 10))
     samples = {key: [] for key in fns}
     for _ in range(rounds):
         for key, fn in fns.items():
