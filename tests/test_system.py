@@ -52,6 +52,18 @@ def test_index_map_and_state_size(lemon_jeffcott):
         idx.journal(2)
 
 
+def test_systems_hold_no_python_float_leaves(lemon_jeffcott):
+    """Every leaf of a system is an array (g is static), so the eager entry points pass the system
+    through `_arrayify` unchanged instead of rebuilding the Module on every call."""
+    from rotorjax.analysis._normal_form import _arrayify
+    from rotorjax.presets import rotor_class
+
+    for system in (lemon_jeffcott, rotor_class(1, grid=(4, 16)).unchecked()):
+        floats = [l for l in jax.tree.leaves(system) if isinstance(l, (float, complex))]
+        assert floats == [] and _arrayify(system) is system
+    assert lemon_jeffcott.g == pytest.approx(9.80665)
+
+
 def test_equilibrium_matches_bearing_static_solution(lemon_jeffcott):
     """At q*, each journal sits where the bearing alone would carry M g/2, the pedestal deflects
     by (M g/2 + M_P g)/K_P, and the disk sags by m_d g/K_S."""
