@@ -27,3 +27,12 @@ def _free_compiled_programs():
     yield
     jax.clear_caches()
     gc.collect()
+
+
+@pytest.hookimpl(tryfirst=True)  # before `-m` deselects by marker
+def pytest_collection_modifyitems(config, items):
+    """The notebooks (nbmake items, 1–2 min each) run in the whole suite only, as `slow` tests:
+    `pytest -m "not slow"` is the quick loop."""
+    for item in items:
+        if item.path.suffix == ".ipynb":
+            item.add_marker(pytest.mark.slow)

@@ -4,6 +4,7 @@ import json
 
 import matplotlib.image
 import numpy as np
+import pytest
 
 from rotorjax.cli import main
 
@@ -44,6 +45,7 @@ speed = 16800
 """
 
 
+@pytest.mark.slow  # a full optimisation from the CLI: ~3 min on a 2-core host
 def test_optimise_writes_comparison(tmp_path, capsys):
     model = tmp_path / "rotor.toml"
     model.write_text(MODEL)
