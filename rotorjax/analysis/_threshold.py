@@ -41,6 +41,9 @@ class ThresholdResult(eqx.Module):
       When not found, `omega_th` and `omega0` are NaN: read `found` (or use `throw=True`).
     - `scan_omegas`, `scan_growth`: the scan used to bracket the crossing (max Re λ of the
       oscillatory modes at each speed) [rad/s, 1/s].
+    - `scan_start`: the state that started the scan at `scan_omegas[0]` (the static equilibrium
+      guess; no gradient). Analyses that must still run where no Hopf point was found (masked
+      design quantities) use it as a stand-in point.
     """
 
     omega_th: Scalar
@@ -51,6 +54,7 @@ class ThresholdResult(eqx.Module):
     scan_omegas: Array
     scan_growth: Array
     residual: Scalar
+    scan_start: Array
 
     @property
     def whirl_ratio(self):
@@ -212,6 +216,7 @@ def _threshold(system, lo, hi, n_scan, eq_solver, solver, max_steps, max_whirl_r
         scan_omegas=omegas,
         scan_growth=growth,
         residual=res,
+        scan_start=jax.lax.stop_gradient(q0),
     )
 
 

@@ -201,8 +201,7 @@ def _l1_at(system, t, bearing, throw):
     fails. The double `where`: without a Hopf point the normal form runs at a finite stand-in
     (`_stand_in_threshold`) and is masked, so that its reverse pass sends exactly zero to the
     design."""
-    q_start = equilibrium_guess(jax.lax.stop_gradient(system), t.scan_omegas[0])
-    h = hopf(system, threshold=_stand_in_threshold(t, q_start), throw=throw)
+    h = hopf(system, threshold=_stand_in_threshold(t, t.scan_start), throw=throw)
     ok = t.found & (h.coefficients.status == 0)
     return jnp.where(ok, _normalised_l1_of(h, bearing), jnp.nan)
 
