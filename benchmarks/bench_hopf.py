@@ -218,12 +218,12 @@ def bench_model(name, system, omega_range, n_scan, rounds):
         hopf_coefficients(_field, x0, args, omega0=th.omega0, jacobian=_field_jacobian).c1
     )
     pair = (1j * th.omega0, th.eigenvector)  # exact, as `hopf` passes it (no eig, no Newton)
-    route1_guess = lambda: (
+    route1_pair = lambda: (
         hopf_coefficients(_field, x0, args, eigenpair=pair, jacobian=_field_jacobian).c1
     )
     route2 = lambda: hopf_coefficients_hassard(_field, x0, args, omega0=th.omega0).kuznetsov().c1
     compile_s = {}
-    for key, fn in [("route 1", route1), ("route 1 (guess)", route1_guess), ("route 2", route2)]:
+    for key, fn in [("route 1", route1), ("route 1 (pair)", route1_pair), ("route 2", route2)]:
         t = time.perf_counter()
         jax.block_until_ready(fn())
         compile_s[key] = time.perf_counter() - t
@@ -243,7 +243,7 @@ def bench_model(name, system, omega_range, n_scan, rounds):
     }
     fns = {
         "route 1 (Kuznetsov, jvp)": route1,
-        "route 1, pair from threshold": route1_guess,
+        "route 1, pair from threshold": route1_pair,
         "route 2 (Appendix 2, autodiff)": route2,
     }
     fns.update({key: (lambda fd=fd, h=h: fd.c1(h)) for key, (fd, h) in steps.items()})

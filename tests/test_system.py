@@ -60,7 +60,7 @@ def test_systems_hold_no_python_float_leaves(lemon_jeffcott):
 
     for system in (lemon_jeffcott, rotor_class(1, grid=(4, 16)).unchecked()):
         floats = [l for l in jax.tree.leaves(system) if isinstance(l, (float, complex))]
-        assert floats == [] and _arrayify(system) is system
+        assert floats == [] and _arrayify(system, 1.0)[0] is system
     assert lemon_jeffcott.g == pytest.approx(9.80665)
 
 

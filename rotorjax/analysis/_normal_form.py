@@ -464,15 +464,22 @@ def _eq36(g20, g11, g02, g21, omega0):
     ) + g21 / 2.0
 
 
-def _arrayify(tree):
-    """Python float/complex leaves → arrays, so the jitted cores trace (not bake in) them.
+def _arrayify(*trees):
+    """Python float/complex leaves → arrays, so the jitted cores trace (not bake in) them; one
+    result per tree.
 
     Without this, each new value of a Python-float parameter would recompile, and could not be
-    differentiated. Python ints and bools stay static (they often select a model variant).
+    differentiated. Python ints and bools stay static (they often select a model variant). Each
+    tree is rebuilt only if it holds such a leaf, so a large Module passed beside a float option
+    (the default `q_scale = 1.0`) comes back unchanged (rebuilding one costs ~0.15–0.3 ms a call).
     """
+    return tuple(_arrayify_one(tree) for tree in trees)
+
+
+def _arrayify_one(tree):
     leaves, treedef = jax.tree.flatten(tree)
     if not any(isinstance(a, (float, complex)) for a in leaves):
-        return tree  # the usual case; rebuilding a large Module costs ~0.3 ms per call
+        return tree
     return jax.tree.unflatten(
         treedef, [jnp.asarray(a) if isinstance(a, (float, complex)) else a for a in leaves]
     )
@@ -552,8 +559,7 @@ def hopf_coefficients(
     simple critical pair, with the eigenvalues in the message.
     """
     x0 = _check_field(f, x0, args)
-    # args apart: the default q_scale = 1.0 would otherwise send a large Module down the rebuild path
-    args, (omega0, q_scale) = _arrayify(args), _arrayify((omega0, q_scale))
+    args, omega0, q_scale = _arrayify(args, omega0, q_scale)
     guess, exact = _guess_or_pair(eigen_guess, eigenpair)
     result, eigenvalues, residual = _route1_core(
         f, x0, args, omega0, q_scale, guess, newton_steps, axis_tol, sep_tol, jacobian, exact
@@ -805,7 +811,7 @@ def hopf_coefficients_hassard(
     **Raises:** as `hopf_coefficients`.
     """
     x0 = _check_field(f, x0, args)
-    args, omega0 = _arrayify(args), _arrayify(omega0)
+    args, omega0 = _arrayify(args, omega0)
     result, eigenvalues, residual = _route2_core(
         f, x0, args, omega0, pivot, newton_steps, axis_tol, sep_tol
     )

@@ -201,7 +201,7 @@ def _l1_at(system, t, bearing, throw):
     fails. The double `where`: without a Hopf point the normal form runs at a finite stand-in
     (`_stand_in_threshold`) and is masked, so that its reverse pass sends exactly zero to the
     design."""
-    h = hopf(system, threshold=_stand_in_threshold(t, t.scan_start), throw=throw)
+    h = hopf(system, threshold=_stand_in_threshold(t), throw=throw)
     ok = t.found & (h.coefficients.status == 0)
     return jnp.where(ok, _normalised_l1_of(h, bearing), jnp.nan)
 
@@ -373,9 +373,9 @@ def evaluate(system: AbstractSystem, names, conditions: Conditions) -> jax.Array
     return jnp.stack(out)
 
 
-def _stand_in_threshold(t, q_start):
+def _stand_in_threshold(t):
     """`t` where it holds a Hopf point; else `t` with a finite stand-in point for the normal form
-    (the state `q_start`, ω0 = 1 rad/s and a fixed vector v; no gradient), whose ℓ̂ is then
+    (the scan's start `t.scan_start`, ω0 = 1 rad/s and a fixed vector v; no gradient), whose ℓ̂ is then
     masked: the double `where` of `evaluate`. The components of v all differ, so that no journal
     stands still relative to its pedestal (ρ = 0 would make ℓ̂ 0/0 there)."""
     found = t.found
@@ -387,7 +387,7 @@ def _stand_in_threshold(t, q_start):
         lambda r: (r.q, r.eigenvector, r.omega0),
         t,
         (
-            jnp.where(found, t.q, _finite_or_zero(q_start)),
+            jnp.where(found, t.q, _finite_or_zero(t.scan_start)),
             jnp.where(found, t.eigenvector, v_stand),
             jnp.where(found, t.omega0, 1.0),
         ),
