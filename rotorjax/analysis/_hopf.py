@@ -31,6 +31,7 @@ from jaxtyping import Array
 from .. import _validation as v
 from ..bearing._base import Scalar
 from ..system._base import AbstractSystem
+from ._kinematic import kinematic_pairs, shifted_solve
 from ._normal_form import HopfCoefficients, hopf_coefficients, hopf_coefficients_hassard
 from ._threshold import ThresholdResult, _enforce_found, threshold_speed
 
@@ -43,6 +44,15 @@ def _field(q, args):
 def _field_jacobian(q, args):
     system, omega = args
     return system.jacobian(q, omega)
+
+
+def system_pairs(system: AbstractSystem):
+    """The system's (displacement, velocity) index pairs for the half-size solves of
+    `rotorjax.analysis._kinematic`, or None when they do not cover every state. Every system here
+    is in second-order form, f(q)[displacements] = q[velocities] (tests/test_hopf.py checks J)."""
+    pairs = kinematic_pairs(system.index)
+    n = system.index.n
+    return pairs if sorted(pairs[0] + pairs[1]) == list(range(n)) else None
 
 
 class HopfResult(eqx.Module):
@@ -154,7 +164,7 @@ def eigenvalue_derivative(system: AbstractSystem, q_star, omega, q, p, J=None):
     f = lambda z, w: system.f(z, w)
     J = system.jacobian(q_star, omega) if J is None else J
     df_dw = jax.jvp(lambda w: f(q_star, w), (omega,), (jnp.ones_like(omega),))[1]
-    dq = -jnp.linalg.solve(J, df_dw)
+    dq = shifted_solve(J, 0.0, df_dw, system_pairs(system))  # −J⁻¹ ∂f/∂Ω
 
     def jv(vec):
         def jac_vec(z, w):
@@ -222,6 +232,7 @@ def _hopf_core(system, th, route, throw):
             args,
             eigenpair=(1j * w0_safe, th.eigenvector),
             jacobian=lambda x, a: J,
+            kinematic_pairs=system_pairs(system),
             throw=False,
         )
     else:

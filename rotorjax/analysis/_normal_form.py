@@ -55,6 +55,7 @@ import numpy as np
 from jaxtyping import Array, Complex, Float, Int
 
 from .._validation import is_concrete
+from ._kinematic import check_pairs, left_eigenvector, shifted_solve
 
 #: `status` codes carried by the results. 0 means success.
 STATUS_MESSAGES = (
@@ -289,9 +290,10 @@ def _guess_or_pair(eigen_guess, eigenpair):
 
 
 @eqx.filter_jit
-def _pair_core(J, omega0, eigen_guess, newton_steps, axis_tol, sep_tol, exact=False):
+def _pair_core(J, omega0, eigen_guess, newton_steps, axis_tol, sep_tol, exact=False, pairs=None):
     """`critical_eigenpair` without the raising; returns (pair, relative residual). `exact`:
-    `eigen_guess` is an exact pair with its own derivatives (no stop_gradient, no Newton)."""
+    `eigen_guess` is an exact pair with its own derivatives (no stop_gradient, no Newton).
+    `pairs`: kinematic pairs for the half-size left-eigenvector solve (`_kinematic.py`)."""
     n = J.shape[0]
     cdtype = jnp.result_type(J.dtype, jnp.complex64)
     Jc = jax.lax.stop_gradient(J)
@@ -321,14 +323,7 @@ def _pair_core(J, omega0, eigen_guess, newton_steps, axis_tol, sep_tol, exact=Fa
         q, lam = q - step[:n], lam - step[n]
     q = _fix_phase(q)
 
-    border = jnp.concatenate(
-        [
-            jnp.concatenate([Jz.T - jnp.conj(lam) * eye, q[:, None]], axis=1),
-            jnp.concatenate([jnp.conj(q), jnp.zeros((1,), cdtype)])[None, :],
-        ],
-        axis=0,
-    )
-    p = jnp.linalg.solve(border, jnp.zeros((n + 1,), cdtype).at[n].set(1.0))[:n]
+    p = left_eigenvector(J, lam, q, pairs)
 
     # Backward-stable refinement leaves residuals of order n·eps·‖J‖; a much larger one (or a NaN
     # from a singular bordered matrix) means the pair was not simple.
@@ -523,6 +518,7 @@ def hopf_coefficients(
     axis_tol: float = 1e-6,
     sep_tol: float = 1e-6,
     jacobian: Callable[[RealVector, Any], RealMatrix] | None = None,
+    kinematic_pairs=None,
     throw: bool = True,
 ) -> HopfCoefficients:
     """Hopf coefficients by Kuznetsov's projection formula (route 1, the default).
@@ -552,6 +548,11 @@ def hopf_coefficients(
     - `jacobian`: optional `jacobian(x, args) -> ∂f/∂x`, exact, for a field with structure that
       `jax.jacfwd(f)` cannot see (a module-level function, so the compiled core is reused; e.g.
       `AbstractSystem.jacobian`). Default: `jax.jacfwd(f)`.
+    - `kinematic_pairs`: optional `(displacements, velocities)`, index sequences that cover every
+      state once, for a field in second-order form, `f(x)[displacements] = x[velocities]` exactly
+      (a mechanical system; `StateIndex.displacements`/`.velocities`). The three linear solves
+      then use the half-size quadratic pencil (exact; about 8× less work per factorisation; see
+      `rotorjax.analysis._kinematic`). Default: dense solves, for any field.
 
     **Returns:** a `HopfCoefficients`; c1, g's and w's follow the scaling of `q`.
 
@@ -559,10 +560,11 @@ def hopf_coefficients(
     simple critical pair, with the eigenvalues in the message.
     """
     x0 = _check_field(f, x0, args)
+    pairs = check_pairs(kinematic_pairs, x0.shape[0])
     args, omega0, q_scale = _arrayify(args, omega0, q_scale)
     guess, exact = _guess_or_pair(eigen_guess, eigenpair)
     result, eigenvalues, residual = _route1_core(
-        f, x0, args, omega0, q_scale, guess, newton_steps, axis_tol, sep_tol, jacobian, exact
+        f, x0, args, omega0, q_scale, guess, newton_steps, axis_tol, sep_tol, jacobian, exact, pairs
     )
     return _enforce(result, result.status, eigenvalues, residual, throw)
 
@@ -580,11 +582,13 @@ def _route1_core(
     sep_tol,
     jacobian=None,
     exact=False,
+    pairs=None,
 ):
     _check_output(f, x0, args)
-    n = x0.shape[0]
     J = jax.jacfwd(f)(x0, args) if jacobian is None else jacobian(x0, args)
-    pair, residual = _pair_core(J, omega0, eigen_guess, newton_steps, axis_tol, sep_tol, exact)
+    pair, residual = _pair_core(
+        J, omega0, eigen_guess, newton_steps, axis_tol, sep_tol, exact, pairs
+    )
     cdtype = pair.q.dtype
     kappa = jnp.asarray(q_scale, dtype=cdtype)
     q = kappa * pair.q
@@ -592,8 +596,6 @@ def _route1_core(
     lam = pair.eigenvalue
     w0 = jnp.imag(lam)
     qb = jnp.conj(q)
-    Jz = J.astype(cdtype)
-    eye = jnp.eye(n, dtype=cdtype)
 
     # The forms on the fewest real directions (f is real, B and C symmetric). With q = a + ib and
     # u(θ) = Re(q e^{-iθ}) = a cos θ + b sin θ, the pure derivatives along u are trigonometric
@@ -621,10 +623,9 @@ def _route1_core(
     g11 = dot(p, Bqqb)
     g02 = dot(p, jnp.conj(Bqq))  # B(q̄, q̄) = conj B(q, q) as f is real
 
-    # One factorisation per matrix serves h and the projected w.
-    shifted = 2j * w0 * eye - Jz
-    h20, w20 = jnp.linalg.solve(shifted, jnp.stack([Bqq, proj(Bqq)], axis=1)).T
-    h11, w11 = (-jnp.linalg.solve(J, jnp.stack([Bqqb, jnp.real(proj(Bqqb))], axis=1))).T
+    # One factorisation per matrix serves h and the projected w (h11 = (0·I − J)⁻¹ B(q, q̄)).
+    h20, w20 = shifted_solve(J, 2j * w0, jnp.stack([Bqq, proj(Bqq)], axis=1), pairs).T
+    h11, w11 = shifted_solve(J, 0.0, jnp.stack([Bqqb, jnp.real(proj(Bqqb))], axis=1), pairs).T
 
     # B(q̄, h20) + 2 B(q, h11) with h20 = c + id, h11 = e (real):
     #   = B(a, c + 2e) + B(b, d) + i (B(a, d) + B(b, 2e − c))   (four second-order passes).
