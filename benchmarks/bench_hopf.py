@@ -44,6 +44,7 @@ apply_safe_cpu_flags()
 if "--xla-defaults" not in sys.argv:
     apply_fast_compile_flags()
 
+import equinox as eqx  # noqa: E402
 import jax  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
@@ -52,7 +53,7 @@ import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 
 from rotorjax.analysis import hopf_coefficients, hopf_coefficients_hassard, threshold_speed  # noqa: E402
-from rotorjax.analysis._hopf import _field, _field_jacobian  # noqa: E402
+from rotorjax.analysis._hopf import _field, _field_jacobian, system_pairs  # noqa: E402
 from rotorjax.presets import jeffcott_from_groups  # noqa: E402
 
 try:
@@ -71,27 +72,43 @@ GRID = (8, 32)
 
 class FDAppendix2:
     """Appendix 2 with central finite differences of step h. `evaluate` is either a Python loop
-    of a jitted f (one point per call) or one vmapped batch over all points."""
+    of a jitted f (one point per call) or one vmapped batch over all points. f takes the system as
+    a jit argument, `f(q, args)` (measured: a system closed over as constants evaluates slower),
+    and the points are built with numpy array operations, so the batched form is FD's best case."""
 
-    def __init__(self, f, x0, batched):
+    # nested central differences of F = P⁻¹ f(x0 + P y) (Eqs. 25–35 need only these)
+    THIRD = ((0, 0, 0), (0, 1, 1), (0, 0, 1), (1, 1, 1))
+
+    def __init__(self, f, x0, args, batched):
         self.x0 = np.asarray(x0)
         self.n = self.x0.size
+        self.args = args
         self.fj = jax.jit(f)
-        self.fb = jax.jit(jax.vmap(f))
+        self.fb = jax.jit(jax.vmap(f, in_axes=(0, None)))
         self.batched = batched
 
     def _eval(self, pts):
         if self.batched:
-            return np.asarray(self.fb(jnp.asarray(pts)))
-        return np.stack([np.asarray(self.fj(jnp.asarray(p))) for p in pts])
+            return np.asarray(self.fb(jnp.asarray(pts), self.args))
+        return np.stack([np.asarray(self.fj(jnp.asarray(p), self.args)) for p in pts])
 
     def warm(self, n_points):
-        self.fj(jnp.asarray(self.x0)).block_until_ready()
-        self.fb(jnp.zeros((n_points, self.n)) + self.x0).block_until_ready()
+        self.fj(jnp.asarray(self.x0), self.args).block_until_ready()
+        for m in (2 * self.n, n_points - 2 * self.n):
+            self.fb(jnp.zeros((m, self.n)) + self.x0, self.args).block_until_ready()
 
     def n_points(self):
         n = self.n
-        return 2 * n + 4 * (2 * n) + 8 * 4
+        return 2 * n + 4 * (2 * n) + 8 * len(self.THIRD)
+
+    @staticmethod
+    def _stencil(index, h):
+        """Offsets y (tuples × 2^k × n) and weights (tuples × 2^k) of the nested central
+        differences ∂^k F/∂y_i∂y_j… for each index tuple (rows of `index`, shape (tuples, k))."""
+        index = np.asarray(index)
+        t, k = index.shape
+        signs = np.asarray(list(itertools.product((1.0, -1.0), repeat=k)))  # (2^k, k)
+        return signs, np.prod(signs, axis=1)[None, :].repeat(t, 0) / (2 * h) ** k
 
     def c1(self, h):
         n, x0 = self.n, self.x0
@@ -115,26 +132,25 @@ class FDAppendix2:
         Pinv = np.linalg.inv(P)
         JY = Pinv @ J @ P  # Eq. 24
         w0, D = JY[1, 0], JY[2:, 2:]
-        # nested central differences of F = P⁻¹ f(x0 + P y) (Eqs. 25–35 need these only)
-        tuples = [(i, j) for i in (0, 1) for j in range(n)] + [
-            (0, 0, 0),
-            (0, 1, 1),
-            (0, 0, 1),
-            (1, 1, 1),
-        ]
-        pts, wts, own = [], [], []
-        for m, idx in enumerate(tuples):
-            for signs in itertools.product((1.0, -1.0), repeat=len(idx)):
-                y = np.zeros(n)
-                for i, s in zip(idx, signs, strict=True):
-                    y[i] += s * h
-                pts.append(x0 + P @ y)
-                wts.append(np.prod(signs) / (2 * h) ** len(idx))
-                own.append(m)
-        vals = self._eval(np.stack(pts)) @ Pinv.T
-        acc = np.zeros((len(tuples), n))
-        np.add.at(acc, np.asarray(own), np.asarray(wts)[:, None] * vals)
-        d = {idx: acc[m] for m, idx in enumerate(tuples)}
+        # second derivatives ∂²F/∂y_i∂y_j for i ∈ {0, 1} and every j, and four third ones
+        index2 = np.stack([np.repeat([0, 1], n), np.tile(np.arange(n), 2)], axis=1)
+        index3 = np.asarray(self.THIRD)
+        blocks = []
+        for index in (index2, index3):
+            signs, wts = self._stencil(index, h)
+            Y = np.zeros((len(index), len(signs), n))
+            rows = np.arange(len(index))[:, None]
+            corners = np.arange(len(signs))[None, :]
+            for m in range(index.shape[1]):  # y[i] += s·h, one index of the tuple at a time
+                Y[rows, corners, index[:, m : m + 1]] += signs[None, :, m] * h
+            blocks.append((Y, wts))
+        Y_all = np.concatenate([Y.reshape(-1, n) for Y, _ in blocks])
+        vals = self._eval(x0 + Y_all @ P.T) @ Pinv.T
+        n2 = blocks[0][0].shape[0] * blocks[0][0].shape[1]
+        d2 = np.einsum("tc,tcn->tn", blocks[0][1], vals[:n2].reshape(2 * n, 4, n))
+        d3 = np.einsum("tc,tcn->tn", blocks[1][1], vals[n2:].reshape(len(index3), 8, n))
+        d = {(int(i), int(j)): d2[m] for m, (i, j) in enumerate(index2)}
+        d.update({idx: d3[m] for m, idx in enumerate(self.THIRD)})
         F1 = lambda i, j: d[(i, j)][0]
         F2 = lambda i, j: d[(i, j)][1]
         g11 = 0.25 * (F1(0, 0) + F1(1, 1) + 1j * (F2(0, 0) + F2(1, 1)))
@@ -214,23 +230,31 @@ def bench_model(name, system, omega_range, n_scan, rounds):
     args = (system.unchecked(), th.omega_th)
     c = float(np.min([float(b.clearance) for b in system.bearings]))
 
-    route1 = lambda: (
-        hopf_coefficients(_field, x0, args, omega0=th.omega0, jacobian=_field_jacobian).c1
-    )
+    # As `hopf` runs route 1: the system's J, and the half-size solves of its kinematic pairs.
+    kw = dict(jacobian=_field_jacobian, kinematic_pairs=system_pairs(system))
+    route1 = lambda: hopf_coefficients(_field, x0, args, omega0=th.omega0, **kw).c1
     pair = (1j * th.omega0, th.eigenvector)  # exact, as `hopf` passes it (no eig, no Newton)
-    route1_pair = lambda: (
-        hopf_coefficients(_field, x0, args, eigenpair=pair, jacobian=_field_jacobian).c1
+    route1_pair = lambda: hopf_coefficients(_field, x0, args, eigenpair=pair, **kw).c1
+    # The same inside one jitted function, as `hopf` runs it (its whole analysis is one
+    # `eqx.filter_jit`): no per-call Python checks or second dispatch; all coefficients returned.
+    in_jit = eqx.filter_jit(
+        lambda a, x, pr: hopf_coefficients(_field, x, a, eigenpair=pr, throw=False, **kw)
     )
+    route1_jit = lambda: in_jit(args, x0, pair).c1
     route2 = lambda: hopf_coefficients_hassard(_field, x0, args, omega0=th.omega0).kuznetsov().c1
     compile_s = {}
-    for key, fn in [("route 1", route1), ("route 1 (pair)", route1_pair), ("route 2", route2)]:
+    for key, fn in [
+        ("route 1", route1),
+        ("route 1 (pair)", route1_pair),
+        ("route 1 (pair, in jit)", route1_jit),
+        ("route 2", route2),
+    ]:
         t = time.perf_counter()
         jax.block_until_ready(fn())
         compile_s[key] = time.perf_counter() - t
     c1_ref = complex(route1())
-    f = lambda q: system.unchecked().f(q, th.omega_th)
-    fd_loop = FDAppendix2(f, x0, batched=False)
-    fd_batch = FDAppendix2(f, x0, batched=True)
+    fd_loop = FDAppendix2(_field, x0, args, batched=False)
+    fd_batch = FDAppendix2(_field, x0, args, batched=True)
     t = time.perf_counter()
     fd_loop.warm(fd_batch.n_points())
     fd_batch.warm(fd_batch.n_points())
@@ -244,6 +268,7 @@ def bench_model(name, system, omega_range, n_scan, rounds):
     fns = {
         "route 1 (Kuznetsov, jvp)": route1,
         "route 1, pair from threshold": route1_pair,
+        "route 1, pair, inside jit (as hopf)": route1_jit,
         "route 2 (Appendix 2, autodiff)": route2,
     }
     fns.update({key: (lambda fd=fd, h=h: fd.c1(h)) for key, (fd, h) in steps.items()})
@@ -263,10 +288,12 @@ def bench_model(name, system, omega_range, n_scan, rounds):
             f"{r['c1']:.6e}   (quartiles {q1:.2f}–{q3:.2f} ms, {r['samples']} samples)"
         )
     t1g = rows["route 1, pair from threshold"]["time_s"]
+    t1j = rows["route 1, pair, inside jit (as hopf)"]["time_s"]
     for key in ("FD batched, h = 1e-6 (paper)", "FD loop, h = 1e-6 (paper)"):
+        t = rows[key]["time_s"]
         print(
-            f"   {key} ÷ route 1: {rows[key]['time_s'] / t1:.1f}× (with eig), "
-            f"{rows[key]['time_s'] / t1g:.1f}× (pair from the threshold, as hopf() runs it)"
+            f"   {key} ÷ route 1: {t / t1:.1f}× (with eig), {t / t1g:.1f}× (pair from the "
+            f"threshold, eager call), {t / t1j:.1f}× (pair, inside jit, as hopf() runs it)"
         )
     print("   compile: " + ", ".join(f"{k} {v:.1f} s" for k, v in compile_s.items()))
     print(f"   FD evaluations of f per c1: {fd_batch.n_points()}")
