@@ -49,10 +49,9 @@ def _field_jacobian(q, args):
 def system_pairs(system: AbstractSystem):
     """The system's (displacement, velocity) index pairs for the half-size solves of
     `rotorjax.analysis._kinematic`, or None when they do not cover every state. Every system here
-    is in second-order form, f(q)[displacements] = q[velocities] (tests/test_hopf.py checks J)."""
-    pairs = kinematic_pairs(system.index)
-    n = system.index.n
-    return pairs if sorted(pairs[0] + pairs[1]) == list(range(n)) else None
+    is in second-order form, f(q)[displacements] = q[velocities] (tests/test_kinematic.py checks
+    J and f)."""
+    return kinematic_pairs(system.index)
 
 
 class HopfResult(eqx.Module):

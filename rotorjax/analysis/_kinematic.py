@@ -27,19 +27,30 @@ from __future__ import annotations
 import jax.numpy as jnp
 import numpy as np
 
-Pairs = tuple[tuple[int, ...], tuple[int, ...]]
+
+class Pairs(tuple):
+    """Validated `(displacements, velocities)` index tuples. A tuple subclass is not a pytree
+    node, so `jit` sees one static, hashable leaf instead of n ints to flatten and hash per call."""
+
+    __slots__ = ()
 
 
-def kinematic_pairs(index) -> Pairs:
-    """The (displacements, velocities) index tuples of a system's `StateIndex` (static ints)."""
-    return (tuple(int(i) for i in index.displacements), tuple(int(i) for i in index.velocities))
+def kinematic_pairs(index) -> Pairs | None:
+    """The validated (displacements, velocities) of a system's `StateIndex`, or None when they do
+    not cover every state once."""
+    try:
+        return check_pairs((index.displacements, index.velocities), index.n)
+    except ValueError:
+        return None
 
 
 def check_pairs(pairs, n: int) -> Pairs | None:
-    """Validate `pairs` for a state of size n: two equally long tuples of distinct indices that
-    together cover 0 … n−1 once. Returns them as int tuples (or None)."""
+    """Validate `pairs` for a state of size n: two equally long sequences of distinct indices
+    that together cover 0 … n−1 once. Returns them as `Pairs` (or None)."""
     if pairs is None:
         return None
+    if isinstance(pairs, Pairs) and len(pairs[0]) + len(pairs[1]) == n:
+        return pairs  # built (and validated) by this function
     try:
         d, v = (tuple(int(i) for i in np.asarray(a).reshape(-1)) for a in pairs)
     except (TypeError, ValueError) as e:
@@ -52,7 +63,7 @@ def check_pairs(pairs, n: int) -> Pairs | None:
             f"kinematic_pairs = {pairs!r} is invalid: the displacement and velocity indices must "
             f"be equally many and cover every state 0 … {n - 1} exactly once"
         )
-    return (d, v)
+    return Pairs((d, v))
 
 
 def kinematic_residual(J, pairs: Pairs):

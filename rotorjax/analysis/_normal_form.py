@@ -466,7 +466,7 @@ def _arrayify(*trees):
     Without this, each new value of a Python-float parameter would recompile, and could not be
     differentiated. Python ints and bools stay static (they often select a model variant). Each
     tree is rebuilt only if it holds such a leaf, so a large Module passed beside a float option
-    (the default `q_scale = 1.0`) comes back unchanged (rebuilding one costs ~0.15–0.3 ms a call).
+    such as `q_scale` comes back unchanged (rebuilding one costs ~0.15–0.3 ms a call).
     """
     return tuple(_arrayify_one(tree) for tree in trees)
 
@@ -511,7 +511,7 @@ def hopf_coefficients(
     args: Any = None,
     *,
     omega0=None,
-    q_scale=1.0,
+    q_scale=None,
     eigen_guess: tuple[Any, Any] | None = None,
     eigenpair: tuple[Any, Any] | None = None,
     newton_steps: int = 3,
@@ -542,7 +542,7 @@ def hopf_coefficients(
     - `args`: parameters of `f` (any pytree); vmap or differentiate through it.
     - `omega0`: optional guess of ω0 [rad/s] to pick the pair (see `critical_eigenpair`).
     - `q_scale`: complex κ; the coefficients are computed with `q = κ q_K`, `p = p_K/κ̄`
-      (default 1: Kuznetsov normalisation).
+      (default None, i.e. κ = 1: Kuznetsov normalisation).
     - `eigen_guess`, `eigenpair`, `newton_steps`, `axis_tol`, `sep_tol`, `throw`: see
       `critical_eigenpair`.
     - `jacobian`: optional `jacobian(x, args) -> ∂f/∂x`, exact, for a field with structure that
@@ -590,9 +590,12 @@ def _route1_core(
         J, omega0, eigen_guess, newton_steps, axis_tol, sep_tol, exact, pairs
     )
     cdtype = pair.q.dtype
-    kappa = jnp.asarray(q_scale, dtype=cdtype)
-    q = kappa * pair.q
-    p = pair.p / jnp.conj(kappa)
+    if q_scale is None:  # Kuznetsov normalisation (κ = 1; no conversion per call)
+        q, p = pair.q, pair.p
+    else:
+        kappa = jnp.asarray(q_scale, dtype=cdtype)
+        q = kappa * pair.q
+        p = pair.p / jnp.conj(kappa)
     lam = pair.eigenvalue
     w0 = jnp.imag(lam)
     qb = jnp.conj(q)
