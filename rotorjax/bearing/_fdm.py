@@ -168,9 +168,9 @@ class AbstractReynoldsBearing(AbstractBearing):
         return theta, dth, np.cos(theta), np.sin(theta), np.cos(mid), np.sin(mid)
 
     def _pad_solution(self, x, y, vx, vy, omega, solver="separable", half=False):
-        c = self.clearance
-        ex, ey = x / c, y / c
-        dex, dey = vx / c, vy / c
+        # One vector op for the four ratios (scalar ops each become a kernel, in every derivative
+        # stream).
+        ex, ey, dex, dey = jnp.stack(jnp.broadcast_arrays(x, y, vx, vy)) / self.clearance
         geo = self.pad_geometry()
         n_axial = self.grid[0]
         k2 = (2.0 * self.radius / self.length) ** 2
