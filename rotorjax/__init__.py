@@ -5,9 +5,11 @@ Layers, each a namespace: `bearing`, `rotor`, `system`, `analysis`, `design`, `p
 The library never changes `jax_enable_x64`; the CLI, tests and notebooks turn it on.
 
 Importing rotorjax appends `_xla.SAFE_CPU_FLAGS` to `XLA_FLAGS` (unless `XLA_FLAGS` already sets
-either option): without them jaxlib's CPU runtime was seen to deadlock inside batched LAPACK
-tridiagonal solves on a 2-core host. They take effect only if JAX has not yet started its CPU
-backend, so import rotorjax before running any JAX computation.
+either option) and sets `NPROC=1` where unset (`_xla.SAFE_CPU_ENV`), so that XLA's CPU client
+makes a one-thread intra-op pool. Without that, jaxlib 0.10's batched LAPACK tridiagonal solve can
+deadlock the pool (two solves each wait on tasks that no thread is free to run; seen on a 2-core
+host). Both take effect only if JAX has not yet started its CPU backend, so import rotorjax before
+running any JAX computation.
 """
 
 import importlib.metadata

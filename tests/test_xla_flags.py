@@ -1,10 +1,13 @@
-"""`import rotorjax` sets jaxlib's deadlock-avoiding CPU flags, and leaves a user's own alone."""
+"""`import rotorjax` sets jaxlib's deadlock-avoiding CPU flags and environment, and leaves a
+user's own alone."""
 
 import os
 import subprocess
 import sys
 
-from rotorjax._xla import SAFE_CPU_FLAGS
+import pytest
+
+from rotorjax._xla import SAFE_CPU_ENV, SAFE_CPU_FLAGS
 
 PRINT_FLAGS = "import os, rotorjax; print(os.environ.get('XLA_FLAGS', ''))"
 
@@ -31,3 +34,39 @@ def test_import_sets_the_safe_cpu_flags():
 def test_import_leaves_a_users_own_setting_alone():
     own = "--xla_cpu_multi_thread_eigen=true"
     assert _flags_after_import(own) == [own]
+
+
+PRINT_NPROC = "import os, rotorjax; print(os.environ.get('NPROC', '<unset>'))"
+
+# Counts the threads of XLA's CPU intra-op pool ("tf_XLAEigen", as gdb and /proc name them) once
+# the CPU client exists.
+COUNT_POOL_THREADS = """
+import os, rotorjax, jax.numpy as jnp
+jnp.ones(3).block_until_ready()
+names = [open(f"/proc/self/task/{t}/comm").read().strip() for t in os.listdir("/proc/self/task")]
+print(sum(n == "tf_XLAEigen" for n in names))
+"""
+
+
+def _run(script, nproc):
+    env = {k: v for k, v in os.environ.items() if k != "NPROC"}
+    if nproc is not None:
+        env["NPROC"] = nproc
+    out = subprocess.run(
+        [sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True
+    )
+    return out.stdout.strip()
+
+
+def test_import_sets_a_one_thread_pool_unless_the_user_set_nproc():
+    assert SAFE_CPU_ENV == {"NPROC": "1"}
+    assert _run(PRINT_NPROC, None) == "1"
+    assert _run(PRINT_NPROC, "3") == "3"
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="needs Linux /proc")
+def test_the_cpu_client_has_one_intra_op_thread():
+    """The deadlock needs ≥ 2 pool threads (jaxlib's gtsv fans its batch out only then), so check
+    the effect, not just the variable: one pool thread by default, and `NPROC` is what sizes it."""
+    assert _run(COUNT_POOL_THREADS, None) == "1"
+    assert _run(COUNT_POOL_THREADS, "2") == "2"
