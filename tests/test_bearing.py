@@ -412,6 +412,46 @@ def test_bad_input_raises_clearly(make, needle):
         make()
 
 
+def test_pad_arcs_are_static_geometry():
+    """Pad arcs and grooves are static fields (plain floats): not pytree leaves, so the θ grid and
+    its sines and cosines are compile-time constants; a traced arc is refused by name, and the
+    traced fields (preload here) still vmap."""
+    lemon = B.LemonBoreBearing(radius=R, length=R, clearance=C, viscosity=MU, grid=(4, 16))
+    plain = B.PlainBearing(
+        radius=R, length=R, clearance=C, viscosity=MU, grooves=(0.3, 3.5), groove_width=0.3
+    )
+    assert isinstance(lemon.pads, tuple) and isinstance(plain.grooves, tuple)
+    leaf_ids = {id(x) for x in jax.tree.leaves((lemon, plain))}
+    assert id(lemon.pads) not in leaf_ids and not any(
+        np.ndim(x) == 2 and np.shape(x)[-1] == 2 for x in jax.tree.leaves(lemon)
+    )
+    with pytest.raises(ValueError, match="pads"):
+        jax.jit(
+            lambda a: (
+                B.LemonBoreBearing(
+                    radius=R, length=R, clearance=C, viscosity=MU, pads=((a, 2.0), (3.5, 6.0))
+                ).preload
+            )
+        )(0.2)
+    with pytest.raises(ValueError, match="groove_width"):
+        jax.jit(
+            lambda w: (
+                B.PlainBearing(
+                    radius=R, length=R, clearance=C, viscosity=MU, grooves=(0.3,), groove_width=w
+                ).viscosity
+            )
+        )(0.2)
+
+    def fy(m):
+        b = B.LemonBoreBearing(
+            radius=R, length=R, clearance=C, viscosity=MU, preload=m, grid=(4, 16)
+        )
+        return b.force(0.0, -0.3 * C, 0.0, 0.0, OM)[1]
+
+    ms = jnp.asarray([0.3, 0.5])
+    np.testing.assert_allclose(jax.vmap(fy)(ms), [fy(0.3), fy(0.5)], rtol=1e-12)
+
+
 def test_journal_at_or_beyond_shell(lemon):
     short = B.ShortBearing(radius=R, length=R, clearance=C, viscosity=MU)
     for b in [lemon, short]:

@@ -20,7 +20,8 @@ TWO_PI = 2.0 * np.pi
 
 
 class PadGeometry(eqx.Module):
-    """Per-pad arrays, all of shape `(n_pads,)`; lengths in units of c_b.
+    """Per-pad arrays, all of shape `(n_pads,)`; lengths in units of c_b. `start` and `end` are
+    static numpy arrays (the arcs); the others may be traced (they follow preload and offset).
 
     Pad k covers θ ∈ [`start[k]`, `end[k]`] and has the film H = `cp[k]` − (e_x − `cx[k]`) cos θ −
     (e_y − `cy[k]`) sin θ, its centre of curvature at (`cx`, `cy`) and its machined clearance
@@ -55,32 +56,45 @@ class PressureField(eqx.Module):
         return jnp.maximum(self.p, 0.0)
 
 
+def _static_angles(name, value):
+    """`value` as a float64 numpy array, which must be concrete: pad arcs and grooves are static
+    geometry (see `AbstractReynoldsBearing`)."""
+    if any(not v.is_concrete(leaf) for leaf in jax.tree.leaves(value)):
+        raise ValueError(
+            f"{name} is invalid: it must be concrete numbers, not a traced value (pad arcs and "
+            "grooves are static geometry; vmap or differentiate the other fields instead)"
+        )
+    try:
+        return np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"{name} = {value!r} is invalid: must be angles [rad]") from e
+
+
 def _validate_pads(name, pads):
-    """Pads as a `(n, 2)` array; checks concrete arcs for order, size and overlap."""
-    arr = jnp.asarray(pads, dtype=jnp.result_type(float))
-    if arr.ndim == 1 and arr.shape == (2,):
-        arr = arr[None, :]
-    if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 1:
+    """Pads as a static tuple of `(theta_start, theta_end)` pairs [rad]; checks order, size and
+    overlap."""
+    a = _static_angles(name, pads)
+    if a.ndim == 1 and a.shape == (2,):
+        a = a[None, :]
+    if a.ndim != 2 or a.shape[1] != 2 or a.shape[0] < 1:
         raise ValueError(
             f"{name} = {pads!r} is invalid: must be a sequence of (theta_start, theta_end) pairs [rad]"
         )
-    if v.is_concrete(arr):
-        a = np.asarray(arr)
-        width = a[:, 1] - a[:, 0]
-        if np.any(~np.isfinite(a)) or np.any(width <= 0):
-            raise ValueError(
-                f"{name} = {a.tolist()!r} is invalid: each pad needs theta_end > theta_start"
-            )
-        if np.sum(width) > TWO_PI + 1e-12:
-            raise ValueError(f"{name} = {a.tolist()!r} is invalid: the arcs add up to more than 2π")
-        starts = np.mod(a[:, 0], TWO_PI)
-        order = np.argsort(starts)
-        s, w = starts[order], width[order]
-        ends = s + w
-        nxt = np.append(s[1:], s[0] + TWO_PI)
-        if np.any(ends > nxt + 1e-12):
-            raise ValueError(f"{name} = {a.tolist()!r} is invalid: pads overlap")
-    return arr
+    width = a[:, 1] - a[:, 0]
+    if np.any(~np.isfinite(a)) or np.any(width <= 0):
+        raise ValueError(
+            f"{name} = {a.tolist()!r} is invalid: each pad needs theta_end > theta_start"
+        )
+    if np.sum(width) > TWO_PI + 1e-12:
+        raise ValueError(f"{name} = {a.tolist()!r} is invalid: the arcs add up to more than 2π")
+    starts = np.mod(a[:, 0], TWO_PI)
+    order = np.argsort(starts)
+    s, w = starts[order], width[order]
+    ends = s + w
+    nxt = np.append(s[1:], s[0] + TWO_PI)
+    if np.any(ends > nxt + 1e-12):
+        raise ValueError(f"{name} = {a.tolist()!r} is invalid: pads overlap")
+    return tuple((float(lo), float(hi)) for lo, hi in a)
 
 
 def _validate_grid(grid):
@@ -117,6 +131,14 @@ class AbstractReynoldsBearing(AbstractBearing):
     2-D operator with lineax. Gümbel cavitation integrates the positive part of the piecewise-linear
     pressure with its exact sub-cell zero crossing (`_cavitation.py`), so that second and third
     derivatives of the force converge with the grid.
+
+    **The pad arcs (and grooves) are static geometry**, plain floats in the module's static
+    fields, like `grid`: the θ grid and its sines and cosines are then compile-time constants.
+    Traced arcs made XLA recompute those sines and cosines inside every kernel that reads the
+    film, for every element of every derivative stream; measured on rotor class 4 (8×32 grids),
+    the Hopf coefficients took 3.2 ms with traced arcs and 2.1 ms with static ones
+    (benchmarks/README.md). The other fields (clearance, preload, viscosity, …) stay traced, for
+    `jax.vmap` and `jax.grad`.
     """
 
     grid: eqx.AbstractVar[tuple[int, int]]
@@ -130,40 +152,49 @@ class AbstractReynoldsBearing(AbstractBearing):
         """True for the ungrooved 360° film, which is periodic in θ."""
         return False
 
+    @abc.abstractmethod
+    def pad_arcs(self) -> np.ndarray:
+        """The pads' (θ_start, θ_end) [rad], a static `(pads, 2)` numpy array."""
+
+    def _pad_tables(self):
+        """Per pad (numpy constants, from the static arcs): θ at the nodes `(pads, n_theta + 1)`,
+        the step Δθ `(pads,)`, and the cosines and sines at the nodes and the half nodes."""
+        arcs = self.pad_arcs()
+        start, end = arcs[:, 0], arcs[:, 1]
+        n_theta = self.grid[1]
+        dth = (end - start) / n_theta
+        theta = start[:, None] + dth[:, None] * np.arange(n_theta + 1)
+        mid = start[:, None] + dth[:, None] * (np.arange(n_theta) + 0.5)
+        return theta, dth, np.cos(theta), np.sin(theta), np.cos(mid), np.sin(mid)
+
     def _pad_solution(self, x, y, vx, vy, omega, solver="separable", half=False):
-        c = self.clearance
-        ex, ey = x / c, y / c
-        dex, dey = vx / c, vy / c
+        # One vector op for the four ratios (scalar ops each become a kernel, in every derivative
+        # stream).
+        ex, ey, dex, dey = jnp.stack(jnp.broadcast_arrays(x, y, vx, vy)) / self.clearance
         geo = self.pad_geometry()
-        n_axial, n_theta = self.grid
+        n_axial = self.grid[0]
         k2 = (2.0 * self.radius / self.length) ** 2
         periodic = self.periodic
         solve = {"separable": solve_separable, "reference": solve_reference}[solver]
+        theta, dtheta, cos_n, sin_n, cos_m, sin_m = self._pad_tables()
 
-        def one_pad(start, end, cx, cy, cp):
-            dth = (end - start) / n_theta
-            j = jnp.arange(n_theta + 1)
-            theta = start + dth * j
-            mid = start + dth * (jnp.arange(n_theta) + 0.5)
+        def one_pad(dth, cx, cy, cp, cos_n, sin_n, cos_m, sin_m):
             exl, eyl = ex - cx, ey - cy
-
-            def film(th):
-                return cp - exl * jnp.cos(th) - eyl * jnp.sin(th)
-
-            h_node = film(theta)
-            rhs = (6.0 * omega * exl - 12.0 * dey) * jnp.sin(theta) - (
+            h_node = cp - exl * cos_n - eyl * sin_n
+            h_mid = cp - exl * cos_m - eyl * sin_m
+            rhs = (6.0 * omega * exl - 12.0 * dey) * sin_n - (
                 6.0 * omega * eyl + 12.0 * dex
-            ) * jnp.cos(theta)
+            ) * cos_n
             h3 = h_node**3
-            h3h = film(mid) ** 3
+            h3h = h_mid**3
             if periodic:
                 p = solve(h3[:-1], h3h, rhs[:-1], dth, k2, n_axial, periodic=True, half=half)
             else:
                 p = solve(h3, h3h, rhs, dth, k2, n_axial, periodic=False, half=half)
-            return theta, h_node, jnp.minimum(jnp.min(h_node), jnp.min(film(mid))), p
+            return h_node, jnp.minimum(jnp.min(h_node), jnp.min(h_mid)), p
 
-        theta, h, hmin, p = jax.vmap(one_pad)(geo.start, geo.end, geo.cx, geo.cy, geo.cp)
-        return theta, h, hmin, p
+        h, hmin, p = jax.vmap(one_pad)(dtheta, geo.cx, geo.cy, geo.cp, cos_n, sin_n, cos_m, sin_m)
+        return theta, h, hmin, p, (dtheta, cos_n, sin_n)
 
     def _check_inside(self, x, y, hmin):
         if not self.check_shell:
@@ -177,11 +208,8 @@ class AbstractReynoldsBearing(AbstractBearing):
 
     def force(self, x, y, vx, vy, omega, *, solver="separable"):
         """See `AbstractBearing.force`. `solver="reference"` uses the dense 2-D solve (for tests)."""
-        theta, _, hmin, p = self._pad_solution(x, y, vx, vy, omega, solver, half=True)
-        hmin = self._check_inside(x, y, hmin)
-        dth = theta[:, 1] - theta[:, 0]
-        cos, sin = jnp.cos(theta)[:, None, :], jnp.sin(theta)[:, None, :]
-        ix, iy = positive_part_integral(p, dth[:, None], (cos, sin))
+        _, _, hmin, p, (dth, cos, sin) = self._pad_solution(x, y, vx, vy, omega, solver, half=True)
+        ix, iy = positive_part_integral(p, dth[:, None], (cos[:, None, :], sin[:, None, :]))
         n_axial = self.grid[0]
         # Trapezoid in x̄ (p = 0 at both ends); the field is symmetric in x̄, and the weights
         # count each mirrored line twice.
@@ -189,13 +217,15 @@ class AbstractReynoldsBearing(AbstractBearing):
         scale = self.viscosity * self.radius**3 * self.length / (2.0 * self.clearance**2)
         fx = -scale * jnp.sum(ix * w)
         fy = -scale * jnp.sum(iy * w)
+        if not self.check_shell:  # solver iterations: no h_min (its reduction is not free)
+            return fx, fy
         # Tie the check into the result so it survives jit's dead-code elimination.
-        zero = 0.0 * jnp.sum(hmin)
+        zero = 0.0 * jnp.sum(self._check_inside(x, y, hmin))
         return fx + zero, fy + zero
 
     def pressure(self, x, y, vx, vy, omega) -> PressureField:
         """The pressure field [Pa] and film [m] on every pad (see `PressureField`)."""
-        theta, h, hmin, p = self._pad_solution(x, y, vx, vy, omega)
+        theta, h, hmin, p, _ = self._pad_solution(x, y, vx, vy, omega)
         hmin = self._check_inside(x, y, hmin)
         scale = self.viscosity * (self.radius / self.clearance) ** 2
         zero = jnp.zeros(p.shape[:1] + (1,) + p.shape[2:], p.dtype)
@@ -235,7 +265,7 @@ def _common_fields(self, radius, length, clearance, viscosity, grid):
 
 
 def _ones_like(a, value):
-    return jnp.full(a.shape[:1], value, dtype=a.dtype)
+    return np.full(np.shape(a)[:1], value)
 
 
 class PlainBearing(AbstractReynoldsBearing):
@@ -255,8 +285,8 @@ class PlainBearing(AbstractReynoldsBearing):
     clearance: Scalar
     viscosity: Scalar
     check_shell: bool = eqx.field(static=True)
-    grooves: Float[Array, " grooves"]
-    groove_width: Scalar
+    grooves: tuple[float, ...] = eqx.field(static=True)
+    groove_width: float = eqx.field(static=True)
     grid: tuple[int, int] = eqx.field(static=True)
 
     def __init__(
@@ -271,37 +301,44 @@ class PlainBearing(AbstractReynoldsBearing):
         grid=DEFAULT_GRID,
     ):
         _common_fields(self, radius, length, clearance, viscosity, grid)
-        g = jnp.asarray(grooves, dtype=jnp.result_type(float)).reshape(-1)
-        if v.is_concrete(g) and g.size:
-            gn = np.sort(np.mod(np.asarray(g), TWO_PI))
-            if np.any(np.diff(np.append(gn, gn[0] + TWO_PI)) <= 0):
+        g = _static_angles("grooves", grooves).reshape(-1)
+        if np.any(~np.isfinite(g)):
+            raise ValueError(f"grooves = {list(grooves)!r} is invalid: must be finite angles [rad]")
+        if g.size:
+            g = np.sort(np.mod(g, TWO_PI))
+            if np.any(np.diff(np.append(g, g[0] + TWO_PI)) <= 0):
                 raise ValueError(
                     f"grooves = {list(grooves)!r} is invalid: groove angles must be distinct"
                 )
-            g = jnp.asarray(gn, dtype=g.dtype)
-        self.grooves = g
-        self.groove_width = v.nonnegative("groove_width", groove_width)
-        if v.is_concrete(self.groove_width) and g.size:
-            gaps = np.diff(np.append(np.asarray(g), float(g[0]) + TWO_PI))
-            if float(self.groove_width) >= np.min(gaps):
+        self.grooves = tuple(float(a) for a in g)
+        width = float(_static_angles("groove_width", groove_width))
+        if not (np.isfinite(width) and width >= 0):
+            raise ValueError(
+                f"groove_width = {groove_width!r} is invalid: must be >= 0 (and finite)"
+            )
+        if g.size:
+            gaps = np.diff(np.append(g, g[0] + TWO_PI))
+            if width >= np.min(gaps):
                 raise ValueError(
-                    f"groove_width = {float(self.groove_width)!r} is invalid: must be smaller than the "
+                    f"groove_width = {width!r} is invalid: must be smaller than the "
                     f"smallest land between grooves, {np.min(gaps)!r} rad"
                 )
+        self.groove_width = width
 
     @property
     def periodic(self):
-        return self.grooves.shape[0] == 0
+        return len(self.grooves) == 0
+
+    def pad_arcs(self):
+        g = np.asarray(self.grooves, dtype=np.float64)
+        if g.size == 0:
+            return np.asarray([[0.0, TWO_PI]])
+        half = 0.5 * self.groove_width
+        return np.stack([g + half, np.append(g[1:], g[0] + TWO_PI) - half], axis=1)
 
     def pad_geometry(self):
-        g = self.grooves
-        if g.shape[0] == 0:
-            start = jnp.zeros((1,), self.radius.dtype)
-            end = start + TWO_PI
-        else:
-            half = 0.5 * self.groove_width
-            start = g + half
-            end = jnp.append(g[1:], g[0] + TWO_PI) - half
+        arcs = self.pad_arcs()
+        start, end = arcs[:, 0], arcs[:, 1]
         return PadGeometry(
             start=start,
             end=end,
@@ -323,20 +360,23 @@ class PartialArcBearing(AbstractReynoldsBearing):
     clearance: Scalar
     viscosity: Scalar
     check_shell: bool = eqx.field(static=True)
-    pads: Float[Array, "pads 2"]
+    pads: tuple[tuple[float, float], ...] = eqx.field(static=True)
     grid: tuple[int, int] = eqx.field(static=True)
 
     def __init__(self, *, radius, length, clearance, viscosity, pads, grid=DEFAULT_GRID):
         _common_fields(self, radius, length, clearance, viscosity, grid)
         p = _validate_pads("pads", pads)
-        if p.shape[0] != 1:
+        if len(p) != 1:
             raise ValueError(
                 f"pads = {pads!r} is invalid: a partial-arc bearing has exactly one pad"
             )
         self.pads = p
 
+    def pad_arcs(self):
+        return np.asarray(self.pads, dtype=np.float64)
+
     def pad_geometry(self):
-        start, end = self.pads[:, 0], self.pads[:, 1]
+        start, end = self.pad_arcs().T
         return PadGeometry(
             start=start,
             end=end,
@@ -349,10 +389,10 @@ class PartialArcBearing(AbstractReynoldsBearing):
 def _lobed_geometry(pads, preload, x_l):
     """Two-lobe pads: c_p = 1/(1 − m) (in c_b), the upper lobe (pad mid-angle with sin > 0)
     centred at (−x_L, −y_L), the lower at (+x_L, +y_L), y_L = c_p − 1 (Eq. 8)."""
-    start, end = pads[:, 0], pads[:, 1]
+    start, end = np.asarray(pads, dtype=np.float64).T
     cp = 1.0 / (1.0 - preload)
     y_l = cp - 1.0
-    upper = jnp.sin(0.5 * (start + end)) > 0
+    upper = np.sin(0.5 * (start + end)) > 0
     return PadGeometry(
         start=start,
         end=end,
@@ -385,7 +425,7 @@ class LemonBoreBearing(AbstractReynoldsBearing):
     viscosity: Scalar
     check_shell: bool = eqx.field(static=True)
     preload: Scalar
-    pads: Float[Array, "pads 2"]
+    pads: tuple[tuple[float, float], ...] = eqx.field(static=True)
     grid: tuple[int, int] = eqx.field(static=True)
 
     def __init__(
@@ -407,6 +447,9 @@ class LemonBoreBearing(AbstractReynoldsBearing):
     def pad_clearance(self):
         """c_p = c_b/(1 − m) [m]."""
         return self.clearance / (1.0 - self.preload)
+
+    def pad_arcs(self):
+        return np.asarray(self.pads, dtype=np.float64)
 
     def pad_geometry(self):
         return _lobed_geometry(self.pads, self.preload, 0.0)
@@ -432,7 +475,7 @@ class OffsetHalvesBearing(AbstractReynoldsBearing):
     check_shell: bool = eqx.field(static=True)
     preload: Scalar
     offset: Scalar
-    pads: Float[Array, "pads 2"]
+    pads: tuple[tuple[float, float], ...] = eqx.field(static=True)
     grid: tuple[int, int] = eqx.field(static=True)
 
     def __init__(
@@ -456,6 +499,9 @@ class OffsetHalvesBearing(AbstractReynoldsBearing):
             "offset", off, ~(ratio < 1.0), "|offset| must be smaller than the clearance c_b"
         )
         self.pads = _validate_pads("pads", pads)
+
+    def pad_arcs(self):
+        return np.asarray(self.pads, dtype=np.float64)
 
     def pad_geometry(self):
         return _lobed_geometry(self.pads, self.preload, self.offset / self.clearance)

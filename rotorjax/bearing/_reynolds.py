@@ -123,8 +123,11 @@ def solve_separable(h3_node, h3_half, rhs, dtheta, k2, n_axial, *, periodic, hal
     if periodic:
         modes = _cyclic_tridiagonal_solve(dl, d, du, b)
     else:
-        dl = dl.at[:, 0].set(0.0)
-        du = du.at[:, -1].set(0.0)
+        # LAPACK's convention: dl[0] = du[m−1] = 0. Static masks (not scatters) fuse with the
+        # products that build the diagonals.
+        m = d.shape[-1]
+        dl = jnp.where(np.arange(m) == 0, 0.0, dl)
+        du = jnp.where(np.arange(m) == m - 1, 0.0, du)
         modes = tridiagonal_solve(dl, d, du, b[..., None])[..., 0]
     del nk
     if half:
