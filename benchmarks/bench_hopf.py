@@ -20,6 +20,11 @@ in tests/test_hopf.py) is reported for accuracy.
     .venv/bin/python benchmarks/bench_hopf.py            # full
     .venv/bin/python benchmarks/bench_hopf.py --quick    # fewer rounds, Jeffcott + class 4
     .venv/bin/python benchmarks/bench_hopf.py --xla-defaults   # XLA's default optimisation
+    .venv/bin/python benchmarks/bench_hopf.py --threads 2      # a 2-thread XLA CPU pool
+
+XLA's CPU pool has one thread by default, as `import rotorjax` sets it (`NPROC=1`, the guard
+against jaxlib's gtsv deadlock; see rotorjax/_xla.py). `--threads 2` gives every method, the
+batched FD included, both cores of a 2-core host, at the risk of that deadlock.
 
 Output: a table on stdout and benchmarks/out/hopf.json.
 """
@@ -35,7 +40,10 @@ import sys
 import time
 from pathlib import Path
 
-from rotorjax._xla import apply_fast_compile_flags, apply_safe_cpu_flags
+if "--threads" in sys.argv:  # XLA's CPU pool size, read once when JAX starts its backend
+    os.environ["NPROC"] = sys.argv[sys.argv.index("--threads") + 1]
+
+from rotorjax._xla import apply_fast_compile_flags, apply_safe_cpu_flags  # noqa: E402
 
 # Before JAX starts: the gtsv deadlock guard (the 96-state class-4 model hung without it) and the
 # fast-compile flags that the CLI and the tests run with (--xla-defaults: XLA's defaults, as a plain
@@ -326,8 +334,15 @@ def main():
         help="span segments of rotor class 4 (n = 8·(segments + 3) + 8 states; default 8: n = 96)",
     )
     ap.add_argument("--jeffcott-only", action="store_true", help="skip the larger rotor")
+    ap.add_argument(
+        "--threads",
+        type=int,
+        default=1,
+        help="threads of XLA's CPU pool (NPROC; default 1, as `import rotorjax` sets it)",
+    )
     a = ap.parse_args()
     rounds = 5 if a.quick else 15
+    print(f"XLA CPU pool: NPROC = {os.environ.get('NPROC', '(unset)')} thread(s)")
     out = {}
     out["jeffcott"] = bench_model(
         "Jeffcott rotor, lemon bore (K̄ = 5, Γ = 0.1)",
@@ -350,6 +365,7 @@ def main():
         jax=jax.__version__,
         device=str(jax.devices()[0]),
         xla_flags=os.environ.get("XLA_FLAGS", ""),
+        nproc=os.environ.get("NPROC", ""),
     )
     OUT.mkdir(exist_ok=True)
     (OUT / "hopf.json").write_text(json.dumps(out, indent=2))
