@@ -2,6 +2,7 @@
 
 import json
 import math
+import os
 import shutil
 import subprocess
 import sys
@@ -87,7 +88,10 @@ def test_jeffcott_example_json_and_campbell(capsys, tmp_path):
 def test_rotor_example_json():
     # In a subprocess with a time limit: with JAX's asynchronous CPU dispatch, `threshold_speed`
     # on a RotorBearingSystem was seen to stall inside its jitted solve (the CLI now dispatches
-    # synchronously); a stall fails the test rather than hanging the suite.
+    # synchronously), and so it did when jaxlib's gtsv deadlocked a 2-thread XLA pool (the CLI
+    # sets NPROC=1, see rotorjax/_xla.py: NPROC is dropped here so that the CLI must set it
+    # itself); a stall fails the test rather than hanging the suite.
+    env = {k: v for k, v in os.environ.items() if k != "NPROC"}
     try:
         proc = subprocess.run(
             [
@@ -103,6 +107,7 @@ def test_rotor_example_json():
             capture_output=True,
             text=True,
             timeout=300,
+            env=env,
         )
     except subprocess.TimeoutExpired:
         pytest.fail("threshold_speed on the TTMM rotor did not finish in 300 s (a stall)")
