@@ -89,6 +89,7 @@ def _strict_json(text):
     return json.loads(text, parse_constant=bad)
 
 
+@pytest.mark.slow  # ~97 s on a 2-core host (the quick loop stays short)
 def test_optimise_json_writes_null_for_a_failed_solve(tmp_path, capsys):
     """At preload 0.8, L/D 0.7 and 191 rpm there is no equilibrium inside the clearance, so h_min
     cannot be evaluated at the start: the document (stdout and result.json) is valid JSON with null

@@ -73,6 +73,7 @@ def assert_matches_library(doc, path, n_modes):
     np.testing.assert_allclose(t["speed_th_rpm"] * RPM, t["omega_th_rad_s"], rtol=1e-12)
 
 
+@pytest.mark.slow  # ~65 s on a 2-core host (the quick loop stays short)
 def test_jeffcott_example_json_and_campbell(capsys, tmp_path):
     png = tmp_path / "campbell.png"
     doc = run_json(capsys, str(EXAMPLES / "jeffcott.toml"), "--modes", "2", "--campbell", str(png))

@@ -66,6 +66,7 @@ def _check_gradient(system, conditions, quantity):
         np.testing.assert_allclose(ad[i], fd, rtol=1e-5, err_msg=p.name)
 
 
+@pytest.mark.slow  # ~70 s on a 2-core host (the quick loop stays short)
 def test_threshold_gradient_matches_central_difference(system, conditions):
     _check_gradient(system, conditions, "threshold")
 
@@ -77,6 +78,7 @@ def test_normalised_l1_gradient_matches_central_difference(system, conditions):
     _check_gradient(system, conditions, "l1")
 
 
+@pytest.mark.slow  # ~38 s on a 2-core host (the quick loop stays short)
 def test_normalised_l1_is_invariant_and_signed(system, conditions):
     """ℓ̂ = Re c1 c_b²/(2ρ²ω0) does not change when the eigenvector is rescaled (κ = 3e-5·e^{0.7i}),
     and has the sign of Re c1 (this model is supercritical)."""
@@ -97,6 +99,7 @@ def test_normalised_l1_is_invariant_and_signed(system, conditions):
 # Optimisation: a 1-parameter problem with a brute-force answer
 
 
+@pytest.mark.slow  # ~26 s on a 2-core host (the quick loop stays short)
 def test_scan_survives_a_speed_without_equilibrium(system):
     """At preload 0.8 and L/D 0.7 this journal has no equilibrium inside the clearance at the
     lowest scan speed (20 rad/s). The scan restarts from a fresh guess at the next speed instead of
@@ -129,6 +132,7 @@ def preload_grid(system, conditions):
     return ms, vals
 
 
+@pytest.mark.slow  # ~110 s on a 2-core host (the quick loop stays short)
 def test_constrained_optimum_matches_dense_grid(system, conditions, preload_grid):
     """Maximise Ω_th over the preload subject to h_min ≥ a limit that binds inside the range: the
     optimiser's value equals the grid's best feasible value to within one grid spacing, and the
@@ -258,6 +262,7 @@ def test_constraint_scales_are_never_zero_or_nan(system, conditions):
     np.testing.assert_array_equal(got, [1.0, c_b, 1.0, 0.05, 20e-6, 30e-6, 0.5])
 
 
+@pytest.mark.slow  # ~52 s on a 2-core host (the quick loop stays short)
 def test_threshold_options_reach_the_threshold_solve(system, conditions, omega_th):
     """`Conditions.max_whirl_ratio` reaches `threshold_speed` (it went to the log decrement only,
     so evaluate's Ω_th disagreed with threshold_speed's for the same conditions). Below the whirl
@@ -278,6 +283,7 @@ def test_threshold_options_reach_the_threshold_solve(system, conditions, omega_t
         design.Conditions(OMEGA_RANGE, 1000.0, max_whirl_ratio=0.0)
 
 
+@pytest.mark.slow  # ~42 s on a 2-core host (the quick loop stays short)
 def test_log_decrement_band_is_the_threshold_scans(system, conditions):
     """The log decrement's mode band is `_threshold._growth`'s (oscillatory, whirling below
     max_whirl_ratio·Ω): the largest Re λ in it equals `_growth`'s, including an empty band
@@ -303,6 +309,7 @@ def test_log_decrement_band_is_the_threshold_scans(system, conditions):
 # Composition and input errors
 
 
+@pytest.mark.slow  # ~50 s on a 2-core host (the quick loop stays short)
 def test_jit_of_objective_and_vmap_of_gradient(system, conditions):
     fn = design.as_function(
         system, [design.preload(), design.slenderness()], ["min_film"], conditions
@@ -357,6 +364,7 @@ def _no_equilibrium_at_20(system):
     return _theta0(system).at[2].set(0.8).at[3].set(0.7)
 
 
+@pytest.mark.slow  # ~32 s on a 2-core host (the quick loop stays short)
 def test_equilibrium_gradients_match_central_difference(system, conditions):
     """What was changed for failed solves (the implicit adjoint linearised at a stand-in where a
     solve fails, its zero-right-hand-side linear solver, the masked quantities) leaves real

@@ -108,6 +108,7 @@ def test_systems_are_in_second_order_form(system):
     assert np.array_equal(np.asarray(f[d]), np.asarray(q[v]))
 
 
+@pytest.mark.slow  # ~38 s on a 2-core host (the quick loop stays short)
 def test_route1_with_pairs_equals_dense():
     system = jeffcott_from_groups(gamma=0.1, stiffness_bar=5.0, grid=(8, 32))
     th = threshold_speed(system, (20.0, 20000.0), n_scan=40)

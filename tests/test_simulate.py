@@ -230,6 +230,7 @@ def test_grad_wrt_viscosity_matches_fd(system, stab):
     assert g == pytest.approx(fd, rel=1e-5)
 
 
+@pytest.mark.slow  # ~33 s on a 2-core host (the quick loop stays short)
 def test_no_recompile_and_vmap(system, stab):
     qs = stab.equilibrium.q
     jx = system.index.journal(0)[0]

@@ -43,6 +43,7 @@ def swept():
     return sweep(make, params, _ranges(), n_scan=N_SCAN, chunk_size=2, progress=False)
 
 
+@pytest.mark.slow  # ~88 s on a 2-core host (the quick loop stays short)
 def test_sweep_equals_loop_and_isolates_failures(swept):
     """Every point equals a single `hopf` analysis of the same system (1e-10); the impossible
     point is marked and does not change the others."""

@@ -143,6 +143,7 @@ def _critical_growth(system, omega, guess=None):
     return float(_growth_at(system, eq.q, jnp.asarray(omega))), eq.q
 
 
+@pytest.mark.slow  # ~46 s on a 2-core host (the quick loop stays short)
 def test_threshold_equals_fine_bisection(lemon_jeffcott):
     """Ω_th from the extended system equals a 60-step bisection on the sign of the critical
     eigenvalue's real part, to 1e-8 relative."""
@@ -165,6 +166,7 @@ def test_threshold_equals_fine_bisection(lemon_jeffcott):
     )
 
 
+@pytest.mark.slow  # ~72 s on a 2-core host (the quick loop stays short)
 def test_threshold_gradient_matches_central_difference(lemon_jeffcott):
     """dΩ_th/d(viscosity, preload, pedestal stiffness) by the implicit function theorem, in one
     reverse pass, against central finite differences of the full forward solve."""
@@ -242,6 +244,7 @@ def test_vmapped_branch_restarts_only_after_a_failed_speed():
     assert list(np.asarray(oks[1])) == [False, True, True, True, True]
 
 
+@pytest.mark.slow  # ~27 s on a 2-core host (the quick loop stays short)
 def test_no_crossing_is_a_clear_result(lemon_jeffcott):
     r = threshold_speed(lemon_jeffcott, (50.0, 150.0), n_scan=4, throw=False)
     assert not bool(r.found) and "no Hopf crossing" in r.message
@@ -249,6 +252,7 @@ def test_no_crossing_is_a_clear_result(lemon_jeffcott):
         threshold_speed(lemon_jeffcott, (50.0, 150.0), n_scan=4)
 
 
+@pytest.mark.slow  # ~29 s on a 2-core host (the quick loop stays short)
 def test_ttmm_system_reproduces_jeffcott():
     """A TTMM rotor built as a Jeffcott rotor (a near-massless, shear-rigid shaft of two segments
     between the bearings, the disk at mid-span, journal masses at the bearings) has the Jeffcott
@@ -291,6 +295,7 @@ def test_ttmm_system_reproduces_jeffcott():
         assert abs(nearest - lam) < 1e-3 * abs(lam), (lam, nearest)
 
 
+@pytest.mark.slow  # ~41 s on a 2-core host (the quick loop stays short)
 def test_structured_jacobian_equals_jacfwd(lemon_jeffcott):
     """`system.jacobian` (assembled from each bearing's 2×4 coefficients, four tangents per
     Reynolds solve) equals `jax.jacfwd(system.f)` to round-off: on the lemon-bore Jeffcott rotor,
