@@ -40,8 +40,12 @@ import sys
 import time
 from pathlib import Path
 
-if "--threads" in sys.argv:  # XLA's CPU pool size, read once when JAX starts its backend
-    os.environ["NPROC"] = sys.argv[sys.argv.index("--threads") + 1]
+# XLA's CPU pool size (`--threads N` or `--threads=N`), read once when JAX starts its backend.
+for _i, _arg in enumerate(sys.argv):
+    if _arg == "--threads" and _i + 1 < len(sys.argv):
+        os.environ["NPROC"] = sys.argv[_i + 1]
+    elif _arg.startswith("--threads="):
+        os.environ["NPROC"] = _arg.split("=", 1)[1]
 
 from rotorjax._xla import apply_fast_compile_flags, apply_safe_cpu_flags  # noqa: E402
 
