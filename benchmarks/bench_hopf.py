@@ -341,8 +341,8 @@ def main():
     ap.add_argument(
         "--threads",
         type=int,
-        default=1,
-        help="threads of XLA's CPU pool (NPROC; default 1, as `import rotorjax` sets it)",
+        help="threads of XLA's CPU pool (sets NPROC; default: NPROC as exported, else 1, as "
+        "`import rotorjax` sets it)",
     )
     a = ap.parse_args()
     rounds = 5 if a.quick else 15

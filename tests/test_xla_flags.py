@@ -12,14 +12,20 @@ from rotorjax._xla import SAFE_CPU_ENV, SAFE_CPU_FLAGS
 PRINT_FLAGS = "import os, rotorjax; print(os.environ.get('XLA_FLAGS', ''))"
 
 
-def _flags_after_import(xla_flags):
-    env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}
-    if xla_flags is not None:
-        env["XLA_FLAGS"] = xla_flags
+def _run(script, name, value):
+    """stdout of `script` in a fresh interpreter whose environment variable `name` is `value`
+    (unset for None)."""
+    env = {k: v for k, v in os.environ.items() if k != name}
+    if value is not None:
+        env[name] = value
     out = subprocess.run(
-        [sys.executable, "-c", PRINT_FLAGS], env=env, capture_output=True, text=True, check=True
+        [sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True
     )
-    return out.stdout.strip().split()
+    return out.stdout.strip()
+
+
+def _flags_after_import(xla_flags):
+    return _run(PRINT_FLAGS, "XLA_FLAGS", xla_flags).split()
 
 
 def test_import_sets_the_safe_cpu_flags():
@@ -48,25 +54,15 @@ print(sum(n == "tf_XLAEigen" for n in names))
 """
 
 
-def _run(script, nproc):
-    env = {k: v for k, v in os.environ.items() if k != "NPROC"}
-    if nproc is not None:
-        env["NPROC"] = nproc
-    out = subprocess.run(
-        [sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True
-    )
-    return out.stdout.strip()
-
-
 def test_import_sets_a_one_thread_pool_unless_the_user_set_nproc():
     assert SAFE_CPU_ENV == {"NPROC": "1"}
-    assert _run(PRINT_NPROC, None) == "1"
-    assert _run(PRINT_NPROC, "3") == "3"
+    assert _run(PRINT_NPROC, "NPROC", None) == "1"
+    assert _run(PRINT_NPROC, "NPROC", "3") == "3"
 
 
 @pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="needs Linux /proc")
 def test_the_cpu_client_has_one_intra_op_thread():
     """The deadlock needs ≥ 2 pool threads (jaxlib's gtsv fans its batch out only then), so check
     the effect, not just the variable: one pool thread by default, and `NPROC` is what sizes it."""
-    assert _run(COUNT_POOL_THREADS, None) == "1"
-    assert _run(COUNT_POOL_THREADS, "2") == "2"
+    assert _run(COUNT_POOL_THREADS, "NPROC", None) == "1"
+    assert _run(COUNT_POOL_THREADS, "NPROC", "2") == "2"
