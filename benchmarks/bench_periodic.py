@@ -15,8 +15,17 @@ grid 16×64 (8×32 with --quick). The Hopf point comes from `rotorjax.analysis.h
    and flow evaluations (one-period integrations, with or without tangents), and the time per
    cycle as a ratio to the single solve of 1 measured in the same run.
 
+3. Harmonic balance against shooting on one branch (the demo's supercritical design, K̄ = 5,
+   Γ = 0.1, which folds just above Ω_th): `continue_cycles(method="harmonic_balance")` (H = 16,
+   Hill multipliers) and `continue_cycles(method="shooting")` (single shooting, monodromy by
+   autodiff, rtol 1e-10), both from the Hopf point with the same `max_points` (default 8: past the
+   fold). Each is run twice; the second run's wall time is the compile-free time, the difference
+   is reported as compile. Reported: the ratio shooting / harmonic balance, and the fold speed from
+   each.
+
     .venv/bin/python benchmarks/bench_periodic.py            # 16×64
     .venv/bin/python benchmarks/bench_periodic.py --quick    # 8×32, 12 cycles
+    .venv/bin/python benchmarks/bench_periodic.py --quick --hb-only   # section 3 only
 
 Output: a table on stdout and benchmarks/out/periodic.json.
 """
@@ -129,9 +138,73 @@ def fd_shooting(system, omega, h, *, max_newton=20, tol=1e-8):
     return np.linalg.eigvals(M), T, steps, flows
 
 
+def _timed_twice(fn):
+    """(first-call wall time, second-call wall time, result of the second)."""
+    t0 = time.perf_counter()
+    fn()
+    first = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    out = fn()
+    return first, time.perf_counter() - t0, out
+
+
+def hb_vs_shooting(grid, points, n_harmonics=16):
+    """Section 3 of the module docstring."""
+    system = jeffcott_from_groups(gamma=0.1, stiffness_bar=5.0, grid=grid)
+    h = hopf(system, (20.0, 20000.0), n_scan=40)
+    w = float(h.omega_th)
+    rng = (0.5 * w, 1.5 * w)
+    print(
+        f"branch comparison, grid {grid[0]}×{grid[1]}, K̄ = 5, Γ = 0.1: Ω_th = {w:.3f}", flush=True
+    )
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        f_hb, t_hb, b_hb = _timed_twice(
+            lambda: continue_cycles(system, h, rng, max_points=points, n_harmonics=n_harmonics)
+        )
+    print(f"  harmonic balance: {t_hb:.2f} s (first call {f_hb:.1f} s)", flush=True)
+    f_sh, t_sh, b_sh = _timed_twice(
+        lambda: continue_cycles(system, h, rng, max_points=points, method="shooting")
+    )
+    print(f"  shooting: {t_sh:.2f} s (first call {f_sh:.1f} s)", flush=True)
+
+    def fold(b):
+        return None if b.omega_fold is None else b.omega_fold / w
+
+    doc = dict(
+        grid=grid,
+        omega_th=w,
+        points=points,
+        n_harmonics=n_harmonics,
+        harmonic_balance=dict(
+            run_s=t_hb, compile_s=f_hb - t_hb, cycles=len(b_hb), fold=fold(b_hb), **b_hb.stats
+        ),
+        shooting=dict(
+            run_s=t_sh, compile_s=f_sh - t_sh, cycles=len(b_sh), fold=fold(b_sh), **b_sh.stats
+        ),
+        ratio_shooting_over_hb=t_sh / t_hb,
+    )
+    rows = [
+        ("cycles HB / shooting", f"{len(b_hb)} / {len(b_sh)}"),
+        ("HB run [s] (compile)", f"{t_hb:.2f} ({f_hb - t_hb:.1f})"),
+        ("shooting run [s] (compile)", f"{t_sh:.2f} ({f_sh - t_sh:.1f})"),
+        ("ratio shooting / HB", f"{t_sh / t_hb:.1f}"),
+        ("Ω_fold/Ω_th HB / shooting", f"{fold(b_hb)} / {fold(b_sh)}"),
+        ("HB max truncation error", f"{b_hb.stats['max_truncation_error']:.2e}"),
+    ]
+    width = max(len(k) for k, _ in rows)
+    for k, v in rows:
+        print(f"{k:<{width}}  {v}")
+    return doc
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--hb-only", action="store_true", help="only section 3 (HB vs shooting)")
+    ap.add_argument("--hb-points", type=int, default=8, help="section 3's max_points")
     ap.add_argument(
         "--points",
         type=int,
@@ -140,6 +213,11 @@ def main():
     )
     args = ap.parse_args()
     grid = (8, 32) if args.quick else (16, 64)
+    OUT.mkdir(exist_ok=True)
+    branch_doc = hb_vs_shooting(grid, args.hb_points)
+    (OUT / "periodic_hb.json").write_text(json.dumps(branch_doc, indent=2))
+    if args.hb_only:
+        return
     repeats = 2 if args.quick else 3
     points = (12 if args.quick else 50) if args.points is None else args.points
     system = jeffcott_from_groups(gamma=0.5, stiffness_bar=1.0, grid=grid)

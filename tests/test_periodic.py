@@ -9,7 +9,8 @@ References:
   a fold of cycles at ≈ 0.884 Ω_th):
   the normal-form amplitude (Eqs. 38–42) as Ω → Ω_th, and diffrax transients (brute force) started
   inside and outside the computed envelope.
-Compiled solves are shared through module-scoped fixtures.
+Compiled solves are shared through module-scoped fixtures. The branches here are continued by
+shooting (`method="shooting"`); tests/test_harmonic_balance.py covers the default, harmonic balance.
 """
 
 from __future__ import annotations
@@ -59,7 +60,9 @@ def small_cycle():
 
 @pytest.fixture(scope="module")
 def quintic_branch(small_cycle):
-    return continue_cycles(FIELD, small_cycle, (-0.5, 0.3), direction=-1, max_points=40)
+    return continue_cycles(
+        FIELD, small_cycle, (-0.5, 0.3), direction=-1, max_points=40, method="shooting"
+    )
 
 
 @pytest.fixture(scope="module")
@@ -71,7 +74,9 @@ def short_hopf():
 @pytest.fixture(scope="module")
 def short_branch(short_hopf):
     w = float(short_hopf.omega_th)
-    return continue_cycles(short_hopf.system, short_hopf, (0.5 * w, 1.5 * w), max_points=12)
+    return continue_cycles(
+        short_hopf.system, short_hopf, (0.5 * w, 1.5 * w), max_points=12, method="shooting"
+    )
 
 
 # --------------------------------------------------------------------------------------------------

@@ -1,4 +1,5 @@
-"""Analyses: equilibrium, linear stability, threshold speed, Hopf normal form."""
+"""Analyses: equilibrium, linear stability, threshold speed, Hopf normal form, periodic orbits
+(shooting and harmonic balance), continuation and the nonlinear verdict."""
 
 from ._equilibrium import (
     EquilibriumResult as EquilibriumResult,
@@ -6,6 +7,7 @@ from ._equilibrium import (
     equilibrium_branch as equilibrium_branch,
     equilibrium_guess as equilibrium_guess,
 )
+from ._harmonic_balance import harmonic_balance as harmonic_balance
 from ._hopf import (
     HopfResult as HopfResult,
     eigenvalue_derivative as eigenvalue_derivative,
@@ -60,3 +62,7 @@ from ._sweep import (
     sweep as sweep,
 )
 from ._threshold import ThresholdResult as ThresholdResult, threshold_speed as threshold_speed
+from ._verdict import (
+    NonlinearVerdict as NonlinearVerdict,
+    nonlinear_verdict as nonlinear_verdict,
+)

@@ -322,7 +322,11 @@ class PeriodicOrbit(eqx.Module):
     - `status` (`CONVERGED`, `NOT_CONVERGED`, `FLOW_FAILED`, `COLLAPSED`, `WALL`), `converged`,
       `message`; `residual`: the largest continuity/phase residual (scaled units).
     - `stats`: `newton_steps`, `flow_evaluations` (one-period integrations, with or without
-      tangents, counted per segment), `n_segments`.
+      tangents, counted per segment), `n_segments` (shooting) or `n_harmonics`, `n_time`
+      (harmonic balance).
+    - `method`: "shooting" or "harmonic_balance"; for harmonic balance, `harmonics`: the Fourier
+      coefficients of the scaled state (rows a_0, a_1…a_H, b_1…b_H) and `truncation_error`: the
+      2H-harmonic residual at the H-harmonic solution, relative (NaN for shooting).
     """
 
     omega: float
@@ -338,6 +342,9 @@ class PeriodicOrbit(eqx.Module):
     status: int
     stats: dict
     segment_states: Array  # scaled segment starts (for continuation)
+    method: str = eqx.field(static=True, default="shooting")
+    harmonics: Array | None = None  # scaled Fourier coefficients (harmonic balance)
+    truncation_error: float = float("nan")
 
     @property
     def converged(self) -> bool:
@@ -659,9 +666,23 @@ def continue_cycles(
     max_steps: int = 20_000,
     n_save: int = 128,
     measure: Callable | None = None,
+    method: str = "harmonic_balance",
+    n_harmonics: int | None = None,
+    n_time: int | None = None,
+    truncation_tol: float | None = None,
 ) -> CycleBranch:
     """Continue the branch of limit cycles born at a Hopf point (pseudo-arclength, with Floquet
     stability and bifurcation detection along it).
+
+    **Method.** `method="harmonic_balance"` (default): every cycle is a harmonic-balance solution
+    (`rotorjax.analysis.harmonic_balance`, `n_harmonics` H (default 12), `n_time` AFT points
+    (default 4H)), the corrector is Newton on the Fourier coefficients, frequency and Ω, and the
+    Floquet multipliers come from Hill's method (no integration); the largest truncation error
+    along the branch is in `stats["max_truncation_error"]`, with a warning above
+    `truncation_tol` (default 1e-5). `method="shooting"`: every cycle is a shooting solution
+    (`periodic_orbit`; `n_segments`, `solver`, `rtol`, `atol`, `max_steps`, `n_save` apply) with
+    the monodromy by autodiff through diffrax. The rest of this docstring holds for both (for
+    harmonic balance, the unknowns below are the coefficients instead of segment starts).
 
     **Start.** From a `HopfResult` (`rotorjax.analysis.hopf`): the first two cycles are solved at
     the speeds where the normal form (Eqs. 38–42) predicts journal semi-amplitudes of
@@ -696,6 +717,10 @@ def continue_cycles(
     """
     from ._hopf import HopfResult
 
+    if method not in ("harmonic_balance", "shooting"):
+        raise ValueError(
+            f"method = {method!r} is invalid: must be 'harmonic_balance' or 'shooting'"
+        )
     if callable(system) and not isinstance(system, (AbstractSystem, VectorField)):
         system = VectorField(system, _guess_size(start))
     problem = _problem(system, measure)
@@ -722,6 +747,19 @@ def continue_cycles(
         n_save=n_save,
         measure=measure,
     )
+
+    def hb_opts():
+        return dict(
+            n_harmonics=n_harmonics,
+            n_time=n_time,
+            truncation_tol=truncation_tol,
+            measure=measure,
+            max_newton=max_newton,
+            max_points=max_points,
+            ds_max=ds_max,
+            omega_scale=omega_scale,
+            wall_limit=wall_limit,
+        )
 
     hopf_result = None
     omega_th = float("nan")
@@ -759,6 +797,10 @@ def continue_cycles(
             )
         om1 = omega_th * (1 + side * d1)
         om2 = omega_th * (1 + side * 2.25 * d1)
+        if method == "harmonic_balance":
+            return _continue_hb(
+                system, problem, start, start, om1, om2, lo, hi, omega_th, start, hb_opts()
+            )
         o1 = periodic_orbit(system, om1, start, **kw)
         o2 = periodic_orbit(system, om2, start, **kw)
     elif isinstance(start, PeriodicOrbit):
@@ -778,6 +820,10 @@ def continue_cycles(
             else float(omega_scale)
         )
         om2 = o1.omega + np.sign(float(direction)) * 0.01 * sc0
+        if method == "harmonic_balance":
+            return _continue_hb(
+                system, problem, o1, None, o1.omega, om2, lo, hi, omega_th, None, hb_opts()
+            )
         o2 = periodic_orbit(system, om2, o1, **kw)
     else:
         raise ValueError(f"start = {start!r} is invalid: must be a HopfResult or a PeriodicOrbit")
@@ -890,7 +936,9 @@ def continue_cycles(
         if steps <= 4:
             ds = min(1.5 * ds, ds_max)
 
-    refine = dict(problem=problem, cfg=cfg, weights=weights, ref=ref, n_save=int(n_save))
+    def refine(s, k, stats):
+        return _refine_fold(s, Ys, orbits, k, problem, cfg, weights, ref, int(n_save), stats=stats)
+
     return _branch(
         orbits,
         Ys,
@@ -906,6 +954,47 @@ def continue_cycles(
             flow_evaluations=int(flows),
             rejected_steps=int(rejected),
         ),
+    )
+
+
+def _continue_hb(system, problem, guess1, guess2, om1, om2, lo, hi, omega_th, hopf_result, opts):
+    """`continue_cycles(method="harmonic_balance")` from its first two speeds."""
+    from ._harmonic_balance import (
+        DEFAULT_HARMONICS,
+        DEFAULT_NEWTON_TOL,
+        DEFAULT_TRUNCATION_TOL,
+        harmonic_balance,
+        hb_config,
+    )
+    from ._hb_continuation import continue_cycles_hb
+
+    H = DEFAULT_HARMONICS if opts["n_harmonics"] is None else opts["n_harmonics"]
+    tol = DEFAULT_TRUNCATION_TOL if opts["truncation_tol"] is None else opts["truncation_tol"]
+    kw = dict(
+        n_harmonics=H,
+        n_time=opts["n_time"],
+        measure=opts["measure"],
+        max_newton=max(int(opts["max_newton"]), 1),
+        floquet="hill",
+        truncation_tol=np.inf,
+    )
+    o1 = harmonic_balance(system, om1, guess1, **kw)
+    o2 = harmonic_balance(system, om2, o1 if guess2 is None else guess2, **kw)
+    hb = hb_config(H, opts["n_time"], DEFAULT_NEWTON_TOL, kw["max_newton"])
+    return continue_cycles_hb(
+        problem,
+        o1,
+        o2,
+        lo,
+        hi,
+        omega_th=omega_th,
+        hopf_result=hopf_result,
+        max_points=int(opts["max_points"]),
+        ds_max=opts["ds_max"],
+        omega_scale=opts["omega_scale"],
+        wall_limit=opts["wall_limit"],
+        hb=hb,
+        truncation_tol=float(tol),
     )
 
 
@@ -1001,12 +1090,13 @@ def _branch(orbits, Ys, weights, omega_th, hopf_result, stop, wall, refine, stat
     om = np.array([o.omega for o in orbits])
     amp = np.array([o.amplitude for o in orbits])
     mult = np.stack([np.asarray(o.multipliers) for o in orbits])
-    ds = [float(np.sqrt(np.sum(weights * (b - a) ** 2))) for a, b in zip(Ys[:-1], Ys[1:])]
+    w8 = 1.0 if weights is None else weights
+    ds = [float(np.sqrt(np.sum(w8 * (b - a) ** 2))) for a, b in zip(Ys[:-1], Ys[1:])]
     s = np.concatenate([[0.0], np.cumsum(ds)])
     events = []
     for k in range(1, len(orbits) - 1):
         if (om[k] - om[k - 1]) * (om[k + 1] - om[k]) < 0:
-            w, a = _refine_fold(s, Ys, orbits, k, stats=stats, **refine)
+            w, a = refine(s, k, stats)
             events.append(BranchEvent(kind=FOLD, index=k, omega=w, amplitude=a))
     counts = [_counts(mu) for mu in mult]
     for k in range(1, len(orbits)):

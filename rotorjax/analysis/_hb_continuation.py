@@ -1,0 +1,258 @@
+"""Pseudo-arclength continuation of a branch of limit cycles by harmonic balance.
+
+The unknowns Z = (c, w, p) are the scaled Fourier coefficients, w = ω/ω_ref and
+Ω = Ω_ref + p·Ω_scale. A secant predictor is corrected by `optimistix.Newton` on the balance
+(`rotorjax.analysis._harmonic_balance`), the integral phase condition against the previous orbit
+and the pseudo-arclength condition ⟨Z − Z_pred, t⟩ = 0. Floquet multipliers come from Hill's
+method at every point (no integration). Events (folds, period doubling, Neimark–Sacker, branch
+points) are those of the shooting continuation, from the same `CycleBranch` assembly.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+import optimistix as optx
+
+from ._harmonic_balance import (
+    HBConfig,
+    _phase,
+    _unpack,
+    harmonic_balance,
+    hb_equations,
+    orbit_from_coefficients,
+)
+from ._periodic import COLLAPSED, CONVERGED, STATUS_MESSAGES, _branch, _stationary
+
+
+@dataclass(frozen=True)
+class StepControl:
+    """The continuation's step-size rules (arclength in the weighted unknowns)."""
+
+    shrink: float = 0.5  # factor on a rejected step
+    grow: float = 1.5  # factor after an easy correction
+    easy_newton: int = 4  # Newton steps at most for a correction to count as easy
+    min_fraction: float = 1 / 64  # smallest step, as a fraction of the first
+    max_factor: float = 5.0  # default largest step, as a multiple of the first
+
+
+STEP_CONTROL = StepControl()
+
+
+@eqx.filter_jit
+def hb_arclength(problem, Z_pred, tangent, C_prev, ref, cfg: HBConfig):
+    """Newton on (c, w, p): the balance at Ω(p), the phase against C_prev and the arclength."""
+    omega_ref, whirl_ref, omega_scale = ref
+    H = cfg.n_harmonics
+    n = C_prev.shape[1]
+
+    def G(z, args):
+        C, w = _unpack(z, H, n)
+        om = omega_ref + z[-1] * omega_scale
+        r = hb_equations(C, w, om, problem, whirl_ref, cfg.n_time)
+        arc = jnp.sum((z - Z_pred) * tangent)
+        return jnp.concatenate([r.reshape(-1), _phase(C - C_prev, C_prev)[None], arc[None]])
+
+    sol = optx.root_find(
+        G,
+        optx.Newton(rtol=cfg.newton_tol, atol=cfg.newton_tol),
+        Z_pred,
+        max_steps=cfg.max_newton,
+        throw=False,
+    )
+    z = sol.value
+    res = jnp.max(jnp.abs(G(z, None)))
+    ok = (sol.result == optx.RESULTS.successful) & jnp.all(jnp.isfinite(z))
+    return z, ok, res, sol.stats["num_steps"]
+
+
+def _pack(o, H, ref):
+    omega_ref, whirl_ref, omega_scale = (float(x) for x in ref)
+    C = np.asarray(o.harmonics)
+    w = 2 * np.pi / o.period / whirl_ref
+    return np.concatenate([C.reshape(-1), [w, (o.omega - omega_ref) / omega_scale]])
+
+
+def continue_cycles_hb(
+    problem,
+    o1,
+    o2,
+    lo,
+    hi,
+    *,
+    omega_th,
+    hopf_result,
+    max_points,
+    ds_max,
+    omega_scale,
+    wall_limit,
+    hb: HBConfig,
+    truncation_tol,
+    control: StepControl = STEP_CONTROL,
+):
+    """The branch from two converged HB orbits o1, o2 (see `continue_cycles`)."""
+    H, n = hb.n_harmonics, problem.n
+    omega_ref = o1.omega
+    whirl_ref = 2 * np.pi / o1.period
+    if omega_scale is None:
+        omega_scale = 0.1 * abs(omega_ref) if problem.system is not None else 1.0
+    omega_scale = float(omega_scale)
+    if not omega_scale > 0:
+        raise ValueError(f"omega_scale = {omega_scale!r} is invalid: must be > 0")
+    ref = (jnp.asarray(omega_ref), jnp.asarray(whirl_ref), jnp.asarray(omega_scale))
+
+    def finish(z, ok, res, steps):
+        C, w = _unpack(jnp.asarray(z), H, n)
+        om = omega_ref + float(z[-1]) * omega_scale
+        return orbit_from_coefficients(
+            problem, om, C, float(w), whirl_ref, ok, res, steps, hb, "hill", None, {}
+        )
+
+    orbits = [o1, o2]
+    Zs = [_pack(o1, H, ref), _pack(o2, H, ref)]
+    ds0 = float(np.linalg.norm(Zs[1] - Zs[0]))
+    ds_max = control.max_factor * ds0 if ds_max is None else float(ds_max)
+    ds_min = ds0 * control.min_fraction
+    ds = ds0
+    newton = o1.stats["newton_steps"] + o2.stats["newton_steps"]
+    rejected = 0
+    stop, wall = f"max_points = {max_points} reached", False
+    last_fail = None
+    while len(orbits) < int(max_points):
+        if orbits[-1].max_rub >= wall_limit:
+            stop = (
+                f"approached the bearing wall: film-based eccentricity ratio "
+                f"{orbits[-1].max_rub:.4g} >= wall_limit = {wall_limit:g} at Ω = "
+                f"{orbits[-1].omega:.6g} rad/s"
+            )
+            wall = True
+            break
+        t = Zs[-1] - Zs[-2]
+        t = t / np.linalg.norm(t)
+        Z_pred = Zs[-1] + ds * t
+        C_prev = jnp.asarray(orbits[-1].harmonics)
+        z, ok, res, steps = hb_arclength(
+            problem, jnp.asarray(Z_pred), jnp.asarray(t), C_prev, ref, hb
+        )
+        steps = int(steps)
+        newton += steps
+        z = np.asarray(z)
+        o = None
+        # a corrector that moved further than the step itself has jumped (to another branch)
+        ok = bool(ok) and float(np.linalg.norm(z - Z_pred)) <= ds
+        if ok:
+            o = finish(z, ok, res, steps)
+            if o.status == COLLAPSED:
+                stop = f"the branch returned to an equilibrium at Ω = {o.omega:.6g} rad/s"
+                break
+            if o.status != CONVERGED:
+                last_fail = o.message
+                o = None
+        else:
+            last_fail = STATUS_MESSAGES[1 if np.isfinite(float(res)) else 2]
+        if o is None:
+            rejected += 1
+            ds *= control.shrink
+            if ds < ds_min:
+                stop = (
+                    f"the corrector failed at the smallest step after Ω = {orbits[-1].omega:.6g} "
+                    f"rad/s ({last_fail}; last orbit's ε_rub = {orbits[-1].max_rub:.4g})"
+                )
+                break
+            continue
+        if not lo <= o.omega <= hi:
+            stop = f"Ω left omega_range = ({lo:.6g}, {hi:.6g}) rad/s"
+            break
+        if o.amplitude < 0.5 * abs(orbits[0].amplitude):
+            stop = f"the branch returned to an equilibrium near Ω = {o.omega:.6g} rad/s"
+            break
+        orbits.append(o)
+        Zs.append(z)
+        if steps <= control.easy_newton:
+            ds = min(control.grow * ds, ds_max)
+
+    stats = dict(points=len(orbits), newton_steps=int(newton), flow_evaluations=0)
+    stats["rejected_steps"] = int(rejected)
+    trunc = np.array([o.truncation_error for o in orbits])
+    stats["max_truncation_error"] = float(np.nanmax(trunc))
+    stats["n_harmonics"] = H
+    if stats["max_truncation_error"] > truncation_tol:
+        k = int(np.nanargmax(trunc))
+        warnings.warn(
+            f"continue_cycles: harmonic-balance truncation error {trunc[k]:.3g} > "
+            f"truncation_tol = {truncation_tol:g} at Ω = {orbits[k].omega:.6g} (ε_rub "
+            f"{orbits[k].max_rub:.3g}) with n_harmonics = {H}: raise n_harmonics",
+            stacklevel=4,
+        )
+
+    def refine(s, k, stats):
+        return _refine_fold_hb(s, Zs, orbits, k, problem, ref, hb, finish, stats)
+
+    return _branch(orbits, Zs, None, omega_th, hopf_result, stop, wall, refine, stats)
+
+
+def _refine_fold_hb(s, Zs, orbits, k, problem, ref, hb, finish, stats, iterations=3):
+    """Locate the fold near point k: fit Ω(s) through the 4 points nearest the turn, correct a
+    new point at the fit's stationary arclength, and repeat (as the shooting continuation)."""
+    pts = [(s[j], Zs[j], orbits[j]) for j in range(max(0, k - 2), min(len(s), k + 3))]
+    is_max = orbits[k].omega >= orbits[k - 1].omega
+
+    def nearest4(p):
+        p = sorted(p, key=lambda x: x[0])
+        oo = np.array([x[2].omega for x in p])
+        j = int(np.argmax(oo) if is_max else np.argmin(oo))
+        near = sorted(sorted(range(len(p)), key=lambda i: abs(p[i][0] - p[j][0]))[:4])
+        return [p[i] for i in near], p[j][0]
+
+    for _ in range(iterations):
+        sub, s0 = nearest4(pts)
+        ss = np.array([x[0] for x in sub])
+        s_star, _ = _stationary(ss, np.array([x[2].omega for x in sub]), s0)
+        if s_star is None:
+            break
+        i0 = int(np.argmin(np.abs(ss - s_star)))
+        i1 = i0 + 1 if i0 + 1 < len(sub) else i0 - 1
+        a, b = sub[min(i0, i1)], sub[max(i0, i1)]
+        t = (b[1] - a[1]) / (b[0] - a[0])
+        t = t / np.linalg.norm(t)
+        base = sub[i0]
+        step = s_star - base[0]
+        if abs(step) < 1e-6 * abs(ss[-1] - ss[0]):
+            break
+        z, ok, res, steps = hb_arclength(
+            problem,
+            jnp.asarray(base[1] + step * t),
+            jnp.asarray(t),
+            jnp.asarray(base[2].harmonics),
+            ref,
+            hb,
+        )
+        stats["newton_steps"] += int(steps)
+        if not bool(ok):
+            break
+        z = np.asarray(z)
+        o = finish(z, ok, res, steps)
+        if o.status != CONVERGED:
+            break
+        pts.append((s_star, z, o))
+    sub, s0 = nearest4(pts)
+    ss = np.array([x[0] for x in sub])
+    oo = np.array([x[2].omega for x in sub])
+    aa = np.array([x[2].amplitude for x in sub])
+    s_star, w = _stationary(ss, oo, s0)
+    if s_star is None:
+        j = int(np.argmax(oo) if is_max else np.argmin(oo))
+        return float(oo[j]), float(aa[j])
+    pa = np.polyfit(ss - s0, aa, len(ss) - 1)
+    return float(w), float(np.polyval(pa, s_star - s0))
+
+
+def first_orbits_hb(system, start_guess, om1, om2, kw):
+    """The first two cycles of a branch by harmonic balance (Hill multipliers)."""
+    o1 = harmonic_balance(system, om1, start_guess, floquet="hill", **kw)
+    o2 = harmonic_balance(system, om2, o1, floquet="hill", **kw)
+    return o1, o2

@@ -1,0 +1,344 @@
+"""Harmonic balance, its continuation and the nonlinear verdict (rotorjax.analysis.harmonic_balance,
+continue_cycles(method="harmonic_balance"), nonlinear_verdict).
+
+References:
+- shooting (`periodic_orbit`: Newton through diffrax, monodromy by autodiff): the same orbit of
+  the Jeffcott rotor on lemon-bore bearings, solved independently;
+- the Hopf normal form with a quintic term (closed-form circles μ = r⁴ − r², fold at μ = −1/4);
+- the third-order normal form (Eqs. 38–42): amplitude ∝ √δ as δ = |Ω/Ω_th − 1| → 0;
+- long diffrax transients: the settled cycle of a supercritical rotor, the decay and growth about
+  a subcritical rotor's unstable cycle, and the jump past a hard design's Ω_jump.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from rotorjax.analysis import (
+    PeriodicOrbitError,
+    VectorField,
+    continue_cycles,
+    equilibrium,
+    harmonic_balance,
+    hopf,
+    nonlinear_verdict,
+    periodic_orbit,
+    simulate,
+)
+from rotorjax.bearing import ShortBearing
+from rotorjax.presets import jeffcott_from_groups
+
+W = 1.0
+
+
+def quintic(x, mu):
+    r2 = x[0] ** 2 + x[1] ** 2
+    g = mu + r2 - r2**2
+    return jnp.stack([g * x[0] - W * x[1], W * x[0] + g * x[1]])
+
+
+FIELD = VectorField(quintic, 2)
+
+
+def _circle(r, n=32, period=2 * np.pi):
+    t = np.linspace(0.0, period, n, endpoint=False)
+    w = 2 * np.pi / period
+    return t, np.stack([r * np.cos(w * t), r * np.sin(w * t)], axis=1)
+
+
+@pytest.fixture(scope="module")
+def short_hopf():
+    s = jeffcott_from_groups(gamma=0.3, stiffness_bar=1.0, bearing_type=ShortBearing, grid=None)
+    return hopf(s, (20.0, 20000.0), n_scan=40)
+
+
+@pytest.fixture(scope="module")
+def lemon_sub():
+    """The demo's subcritical design (K̄ = 1, Γ = 0.5), 8×32."""
+    s = jeffcott_from_groups(gamma=0.5, stiffness_bar=1.0, grid=(8, 32))
+    return hopf(s, (20.0, 20000.0), n_scan=40)
+
+
+@pytest.fixture(scope="module")
+def lemon_super():
+    """The demo's supercritical design (K̄ = 5, Γ = 0.1), 8×32."""
+    s = jeffcott_from_groups(gamma=0.1, stiffness_bar=5.0, grid=(8, 32))
+    return hopf(s, (20.0, 20000.0), n_scan=40)
+
+
+# --------------------------------------------------------------------------------------------------
+# the textbook case
+
+
+def test_quintic_orbit_closed_form():
+    """A circle is one harmonic: radius, period and the non-trivial multiplier are exact to the
+    Newton tolerance, by Hill's method and by the monodromy integration."""
+    mu = -0.02
+    r = np.sqrt((1 - np.sqrt(1 + 4 * mu)) / 2)
+    expected = np.exp(2 * r**2 * (1 - 2 * r**2) * 2 * np.pi / W)
+    for floquet in ("monodromy", "hill"):
+        o = harmonic_balance(FIELD, mu, _circle(1.1 * r), n_harmonics=4, floquet=floquet)
+        assert o.converged and o.method == "harmonic_balance"
+        assert abs(o.amplitude / r - 1) < 1e-9
+        assert abs(o.period * W / (2 * np.pi) - 1) < 1e-10
+        assert o.truncation_error < 1e-12
+        assert o.trivial_error < 1e-8
+        np.testing.assert_allclose(np.real(o.nontrivial_multipliers), [expected], rtol=1e-7)
+        assert not o.stable
+
+
+def test_quintic_fold_by_harmonic_balance():
+    """The quintic's fold of cycles at μ = −1/4, r = 1/√2, by the harmonic-balance continuation."""
+    mu = -0.02
+    r0 = np.sqrt((1 - np.sqrt(1 + 4 * mu)) / 2)
+    o = harmonic_balance(FIELD, mu, _circle(1.1 * r0), n_harmonics=4, floquet="hill")
+    b = continue_cycles(
+        FIELD, o, (-0.5, 0.3), direction=-1, max_points=40, method="harmonic_balance"
+    )
+    r = b.amplitude
+    assert np.max(np.abs(b.omega - (r**4 - r**2))) < 1e-9
+    assert len(b.folds) == 1 and abs(b.omega_fold + 0.25) < 1e-5
+    assert abs(b.folds[0].amplitude - 1 / np.sqrt(2)) < 2e-3
+    away = np.abs(r**2 - 0.5) > 0.02
+    np.testing.assert_array_equal(b.stable[away], (r**2 > 0.5)[away])
+    assert b.stats["flow_evaluations"] == 0  # Hill's method: no integration
+
+
+# --------------------------------------------------------------------------------------------------
+# the Jeffcott rotor
+
+
+@pytest.mark.slow
+def test_against_shooting_lemon_bore(lemon_sub):
+    """Harmonic balance and shooting solve the same unstable cycle at 0.98 Ω_th (lemon bore,
+    8×32): period, amplitude and the multipliers that matter (|μ| > 1e-3) agree to 1e-6."""
+    h = lemon_sub
+    omega = 0.98 * float(h.omega_th)
+    sh = periodic_orbit(h.system, omega, h)
+    hb = harmonic_balance(h.system, omega, sh, n_harmonics=24)
+    hill = harmonic_balance(h.system, omega, hb, n_harmonics=24, floquet="hill")
+    print(f"\ntruncation {hb.truncation_error:.2e}, T {sh.period:.9g} / {hb.period:.9g}")
+    assert abs(hb.period / sh.period - 1) < 1e-6
+    assert abs(hb.amplitude / sh.amplitude - 1) < 1e-6
+
+    def big(m):
+        m = np.asarray(m)
+        return np.sort_complex(m[np.abs(m) > 1e-3])
+
+    for o in (hb, hill):
+        a, b = big(sh.multipliers), big(o.multipliers)
+        assert a.shape == b.shape
+        np.testing.assert_allclose(np.abs(b), np.abs(a), rtol=1e-6)
+    assert hb.stable == sh.stable == hill.stable
+
+
+def test_spectral_convergence(short_hopf):
+    """The truncation error and the distance to a 32-harmonic solution fall geometrically in H."""
+    h = short_hopf
+    omega = 0.97 * float(h.omega_th)
+    ref = harmonic_balance(h.system, omega, h, n_harmonics=32)
+    Hs = np.array([4, 8, 12, 16])
+    err, trunc = [], []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for H in Hs:
+            o = harmonic_balance(h.system, omega, ref, n_harmonics=int(H), floquet="hill")
+            err.append(abs(o.amplitude / ref.amplitude - 1) + abs(o.period / ref.period - 1))
+            trunc.append(o.truncation_error)
+    err, trunc = np.array(err), np.array(trunc)
+    print(f"\nH = {Hs}: error {err}, truncation {trunc}")
+    # exponential convergence: log(error) linear in H with a negative slope, 4 orders over 4 → 16
+    slope = np.polyfit(Hs, np.log(trunc), 1)[0]
+    assert slope < -0.5
+    assert np.all(np.diff(np.log(trunc)) < 0)
+    assert trunc[-1] < 1e-4 * trunc[0]
+    assert err[-1] < 1e-6 and err[0] > 10 * err[-1]
+
+
+def test_normal_form_limit(short_hopf):
+    """As δ → 0 the harmonic-balance amplitude / normal-form amplitude → 1, and amplitude ∝ √δ
+    (the normal form's slope 1/2 in log–log)."""
+    h = short_hopf
+    w = float(h.omega_th)
+    deltas = np.array([4e-3, 2e-3, 1e-3, 5e-4])
+    amp, ratio = [], []
+    for d in deltas:
+        om = w * (1 - d)  # subcritical: the cycle lies below Ω_th
+        o = harmonic_balance(h.system, om, h, n_harmonics=8)
+        amp.append(o.amplitude)
+        ratio.append(o.amplitude / float(h.journal_amplitude(om)))
+    ratio = np.array(ratio)
+    print(f"\nδ = {deltas}, ratio = {ratio}")
+    assert np.all(np.diff(np.abs(ratio - 1)) < 0)
+    slope_r, intercept = np.polyfit(deltas, ratio, 1)
+    assert abs(intercept - 1) < 1e-3
+    slope = np.polyfit(np.log(deltas), np.log(amp), 1)[0]
+    assert abs(slope - 0.5) < 5e-3
+
+
+@pytest.mark.slow
+def test_subcritical_cycle_against_transients(short_hopf):
+    """Starts at 0.9× and 1.1× the harmonic-balance unstable cycle (about the equilibrium) at
+    0.95 Ω_th decay and grow."""
+    h = short_hopf
+    omega = 0.95 * float(h.omega_th)
+    b = continue_cycles(h.system, h, (0.9 * float(h.omega_th), 1.1 * float(h.omega_th)))
+    k = int(np.argmin(np.abs(b.omega - omega)))
+    o = harmonic_balance(h.system, omega, b.orbits[k], n_harmonics=16)
+    assert not o.stable
+    q_eq = equilibrium(h.system, omega).q
+    jx = h.system.index.journal(0)[0]
+    n_per = 40
+    for factor in (0.9, 1.1):
+        q0 = q_eq + factor * (o.state - q_eq)
+        ts = np.linspace(0, n_per * o.period, 40 * n_per)
+        r = simulate(h.system, omega, q0, float(ts[-1]), saveat=ts, rtol=1e-8, rub_limit=0.9)
+        x = np.asarray(r.qs[:, jx]) - float(q_eq[jx])
+        tt, xx = np.asarray(r.ts)[np.asarray(r.valid)], x[np.asarray(r.valid)]
+        first = np.max(np.abs(xx[tt < 2 * o.period]))
+        last = np.max(np.abs(xx[tt > tt[-1] - 2 * o.period]))
+        print(f"  {factor}×: first {first:.3e} m, last {last:.3e} m, {r.message}")
+        if factor < 1:
+            assert last < 0.7 * first
+        else:
+            assert last > 1.3 * first or r.event == "rub"
+
+
+def _settled(system, omega, q0, duration, n_save, period):
+    """Semi-amplitude of journal 0's x and the whirl frequency over the last 20 periods."""
+    ts = np.linspace(0.0, duration, n_save)
+    r = simulate(system, omega, q0, duration, saveat=ts, rtol=1e-9)
+    assert bool(np.all(np.asarray(r.valid))), r.message
+    jx = system.index.journal(0)[0]
+    x = np.asarray(r.qs[:, jx])
+    last = ts > duration - 20 * period
+    xs, tl = x[last], ts[last]
+    amp = 0.5 * (xs.max() - xs.min())
+    xc = xs - 0.5 * (xs.max() + xs.min())
+    up = np.nonzero((xc[:-1] < 0) & (xc[1:] >= 0))[0]
+    tc = tl[up] - xc[up] * (tl[up + 1] - tl[up]) / (xc[up + 1] - xc[up])
+    freq = 2 * np.pi * (len(tc) - 1) / (tc[-1] - tc[0])
+    return amp, freq
+
+
+@pytest.mark.slow
+def test_supercritical_cycle_settles_in_simulation(lemon_super):
+    """A long transient of the demo's supercritical design at 1.01 Ω_th (8×32), started 10% off
+    the harmonic-balance cycle, settles on it: amplitude within 1%, frequency within 0.1%."""
+    h = lemon_super
+    omega = 1.01 * float(h.omega_th)
+    o = harmonic_balance(h.system, omega, h, n_harmonics=16)
+    assert o.stable
+    q_eq = equilibrium(h.system, omega).q
+    q0 = q_eq + 1.1 * (o.state - q_eq)
+    # the slowest multiplier is ≈ 0.996 per period: 1500 periods shrink a 10% error below 0.3%
+    amp, freq = _settled(h.system, omega, q0, 1500 * o.period, 1500 * 24, o.period)
+    print(f"\nsimulated {amp:.5e} m, {freq:.6f} rad/s; HB {o.amplitude:.5e} m, {o.frequency:.6f}")
+    assert abs(amp / o.amplitude - 1) < 0.01
+    assert abs(freq / o.frequency - 1) < 1e-3
+
+
+# --------------------------------------------------------------------------------------------------
+# the verdict
+
+
+@pytest.fixture(scope="module")
+def super_verdict(lemon_super):
+    return nonlinear_verdict(lemon_super.system, lemon_super, n_harmonics=16)
+
+
+def test_verdict_supercritical_demo_case_is_hard(lemon_super, super_verdict):
+    """The demo's "supercritical" case (K̄ = 5, Γ = 0.1): the small stable cycle folds just above
+    Ω_th, before 0.3 c_b: a hard loss of stability (simulations at 16×64 found the small cycle at
+    1.01 Ω_th and none at 1.03 Ω_th)."""
+    v = super_verdict
+    w = float(lemon_super.omega_th)
+    print(f"\n{v.message}")
+    assert v.outcome == "hard"
+    assert 1.005 < v.omega_jump / w < 1.03
+    assert np.isnan(v.omega_fold) and np.isnan(v.omega_limit)
+    c = float(lemon_super.system.bearings[0].clearance)
+    assert v.amplitude_limit == pytest.approx(0.3 * c)
+    assert np.all(v.envelope_amplitude < v.amplitude_limit)
+    assert np.all(np.diff(v.envelope_omega) > 0)
+
+
+@pytest.mark.slow
+def test_verdict_hard_jump_in_simulation(lemon_super, super_verdict):
+    """Just above Ω_jump no small cycle exists: a transient started at the last small stable
+    cycle (the envelope's end) leaves it and grows past amplitude_limit."""
+    h, v = lemon_super, super_verdict
+    omega = v.omega_jump * 1.005
+    o_small = v.branch.orbits[len(v.envelope_omega) - 1]
+    jx = h.system.index.journal(0)[0]
+    ts = np.linspace(0.0, 400 * o_small.period, 400 * 16)
+    r = simulate(h.system, omega, o_small.state, float(ts[-1]), saveat=ts, rtol=1e-8, throw=False)
+    x = np.asarray(r.qs[:, jx])[np.asarray(r.valid)]
+    tt = np.asarray(r.ts)[np.asarray(r.valid)]
+    late = x[tt > tt[-1] - 5 * o_small.period]
+    amp = 0.5 * (late.max() - late.min())
+    print(
+        f"\nΩ = {omega / float(h.omega_th):.4f} Ω_th: late semi-amplitude {amp:.3e} m ({r.message})"
+    )
+    assert amp > v.amplitude_limit or r.event == "rub"
+
+
+def test_verdict_subcritical(lemon_sub):
+    """The demo's subcritical design: the fold Ω_fold lies below Ω_th, the envelope runs from it up
+    to (Ω_th, 0), and past the fold the branch is stable (the large whirl)."""
+    h = lemon_sub
+    v = nonlinear_verdict(h.system, h, n_harmonics=16)
+    w = float(h.omega_th)
+    print(f"\n{v.message}")
+    assert v.outcome == "subcritical"
+    assert 0.5 < v.omega_fold / w < 1.0
+    assert np.isnan(v.omega_jump)
+    assert v.envelope_omega[0] == pytest.approx(v.omega_fold)
+    assert v.envelope_omega[-1] == pytest.approx(w) and v.envelope_amplitude[-1] == 0.0
+    # the cycles from Ω_th to the fold are unstable (resolved: truncation < 1e-2 there), and the
+    # branch turns back up in Ω past the fold. (Beyond it the orbit nears the wall: at 16 harmonics
+    # its truncation error is several % and its multipliers are not asserted.)
+    b = v.branch
+    k = b.folds[0].index
+    assert np.all(~b.stable[:k]) and max(o.truncation_error for o in b.orbits[:k]) < 1e-2
+    assert np.all(np.diff(b.omega[:k]) < 0) and b.omega[k + 2] > b.omega[k]
+
+
+# --------------------------------------------------------------------------------------------------
+# bad input
+
+
+def test_bad_input_is_clear(short_hopf):
+    s = short_hopf.system
+    w = float(short_hopf.omega_th)
+    t, qs = _circle(0.3)
+    with pytest.raises(ValueError, match="not a cycle"):
+        harmonic_balance(FIELD, -0.1, (t, np.zeros_like(qs) + 0.2))
+    with pytest.raises(ValueError, match="n_time"):
+        harmonic_balance(FIELD, -0.1, (t, qs), n_harmonics=8, n_time=10)
+    bad = qs.copy()
+    bad[3, 0] = np.nan
+    with pytest.raises(ValueError, match="non-finite"):
+        harmonic_balance(FIELD, -0.1, (t, bad))
+    with pytest.raises(ValueError, match="n_harmonics"):
+        harmonic_balance(FIELD, -0.1, (t, qs), n_harmonics=0)
+    with pytest.raises(ValueError, match="floquet"):
+        harmonic_balance(FIELD, -0.1, (t, qs), floquet="euler")
+    with pytest.raises(ValueError, match="shape"):
+        harmonic_balance(s, 0.97 * w, (t, qs))
+    with pytest.raises(ValueError, match="does not contain the Hopf point"):
+        continue_cycles(s, short_hopf, (0.5 * w, 0.9 * w), method="harmonic_balance")
+    o = harmonic_balance(FIELD, -0.02, _circle(0.15), n_harmonics=4)
+    with pytest.raises(ValueError, match="does not contain the start"):
+        continue_cycles(FIELD, o, (0.0, 0.3), direction=1)
+    with pytest.raises(ValueError, match="method"):
+        continue_cycles(FIELD, o, (-0.5, 0.3), direction=1, method="collocation")
+    with pytest.raises(ValueError, match="amplitude_limit"):
+        nonlinear_verdict(s, short_hopf, amplitude_limit=-1.0)
+    # below the quintic's fold there is no cycle: the solve says why
+    with pytest.raises(PeriodicOrbitError, match="omega = -0.6"):
+        harmonic_balance(FIELD, -0.6, _circle(0.8), n_harmonics=4)
