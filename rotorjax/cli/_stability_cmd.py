@@ -23,8 +23,9 @@ system f(q, Ω) = 0, J·v = iω·v), with the whirl frequency ω0 and the whirl 
 --campbell draws the Campbell diagram (frequencies and log decrements against speed, with the 1X
 line) over the range. --envelope (implies --hopf) continues the branch of limit cycles from the
 Hopf point (harmonic balance, Floquet multipliers by Hill's method:
-rotorjax.analysis.continue_cycles): for a subcritical design the unstable cycle below Ω_th is the stability envelope (the largest
-disturbance that still decays) and its fold the speed Ω_fold below which no large cycle exists.
+rotorjax.analysis.continue_cycles): for a subcritical design the unstable cycle below Ω_th is
+the stability envelope (the largest disturbance that still decays) and its fold the speed Ω_fold
+below which no large cycle exists.
 It writes the bifurcation diagram (PNG) and the branch (CSV), named by --envelope-out.
 The model file's schema is in rotorjax/cli/_system_model.py; see
 examples/jeffcott.toml and examples/rotor.toml.
