@@ -56,7 +56,8 @@ import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 
 from rotorjax.analysis import continue_cycles, hopf, periodic_orbit  # noqa: E402
-from rotorjax.analysis._periodic import _Config, _flow, _problem  # noqa: E402
+from rotorjax.analysis.periodic._orbit import _problem  # noqa: E402
+from rotorjax.analysis.periodic._shooting import _Config, _flow  # noqa: E402
 from rotorjax.presets import jeffcott_from_groups  # noqa: E402
 
 OUT = Path(__file__).resolve().parent / "out"

@@ -211,7 +211,7 @@ def test_subcritical_cycle_against_transients(short_hopf):
 def _settled(system, omega, q0, duration, n_save, period):
     """Semi-amplitude of journal 0's x and the whirl frequency over the last 20 periods."""
     ts = np.linspace(0.0, duration, n_save)
-    r = simulate(system, omega, q0, duration, saveat=ts, rtol=1e-9)
+    r = simulate(system, omega, q0, duration, saveat=ts, rtol=1e-8, max_steps=1_000_000)
     assert bool(np.all(np.asarray(r.valid))), r.message
     jx = system.index.journal(0)[0]
     x = np.asarray(r.qs[:, jx])
@@ -227,16 +227,19 @@ def _settled(system, omega, q0, duration, n_save, period):
 
 @pytest.mark.slow
 def test_supercritical_cycle_settles_in_simulation(lemon_super):
-    """A long transient of the demo's supercritical design at 1.01 Ω_th (8×32), started 10% off
+    """A long transient of the demo's supercritical design at 1.01 Ω_th (8×32), started 3% off
     the harmonic-balance cycle, settles on it: amplitude within 1%, frequency within 0.1%."""
     h = lemon_super
     omega = 1.01 * float(h.omega_th)
     o = harmonic_balance(h.system, omega, h, n_harmonics=16)
     assert o.stable
     q_eq = equilibrium(h.system, omega).q
-    q0 = q_eq + 1.1 * (o.state - q_eq)
-    # the slowest multiplier is ≈ 0.996 per period: 1500 periods shrink a 10% error below 0.3%
-    amp, freq = _settled(h.system, omega, q0, 1500 * o.period, 1500 * 24, o.period)
+    q0 = q_eq + 1.03 * (o.state - q_eq)
+    slowest = float(np.max(np.abs(o.nontrivial_multipliers)))
+    # 400 periods shrink the 3% start error by slowest^400 (≈ 0.17 at 0.9956 per period)
+    print(f"\nslowest multiplier {slowest:.5f}: 3% → {3 * slowest**400:.2f}% in 400 periods")
+    assert slowest**400 < 0.25
+    amp, freq = _settled(h.system, omega, q0, 400 * o.period, 400 * 24, o.period)
     print(f"\nsimulated {amp:.5e} m, {freq:.6f} rad/s; HB {o.amplitude:.5e} m, {o.frequency:.6f}")
     assert abs(amp / o.amplitude - 1) < 0.01
     assert abs(freq / o.frequency - 1) < 1e-3

@@ -31,7 +31,7 @@ from rotorjax.analysis import (
     simulate,
     stability_envelope,
 )
-from rotorjax.analysis._periodic import COLLAPSED, CONVERGED, FLOW_FAILED, NOT_CONVERGED
+from rotorjax.analysis.periodic._orbit import COLLAPSED, CONVERGED, FLOW_FAILED, NOT_CONVERGED
 from rotorjax.bearing import ShortBearing
 from rotorjax.presets import jeffcott_from_groups
 

@@ -7,7 +7,6 @@ from ._equilibrium import (
     equilibrium_branch as equilibrium_branch,
     equilibrium_guess as equilibrium_guess,
 )
-from ._harmonic_balance import harmonic_balance as harmonic_balance
 from ._hopf import (
     HopfResult as HopfResult,
     eigenvalue_derivative as eigenvalue_derivative,
@@ -18,17 +17,6 @@ from ._normal_form import (
     HopfCoefficients as HopfCoefficients,
     hopf_coefficients as hopf_coefficients,
     hopf_coefficients_hassard as hopf_coefficients_hassard,
-)
-from ._periodic import (
-    BranchEvent as BranchEvent,
-    CycleBranch as CycleBranch,
-    Envelope as Envelope,
-    PeriodicOrbit as PeriodicOrbit,
-    PeriodicOrbitError as PeriodicOrbitError,
-    VectorField as VectorField,
-    continue_cycles as continue_cycles,
-    periodic_orbit as periodic_orbit,
-    stability_envelope as stability_envelope,
 )
 from ._postprocess import (
     Departure as Departure,
@@ -62,7 +50,17 @@ from ._sweep import (
     sweep as sweep,
 )
 from ._threshold import ThresholdResult as ThresholdResult, threshold_speed as threshold_speed
-from ._verdict import (
+from .periodic import (
+    BranchEvent as BranchEvent,
+    CycleBranch as CycleBranch,
+    Envelope as Envelope,
     NonlinearVerdict as NonlinearVerdict,
+    PeriodicOrbit as PeriodicOrbit,
+    PeriodicOrbitError as PeriodicOrbitError,
+    VectorField as VectorField,
+    continue_cycles as continue_cycles,
+    harmonic_balance as harmonic_balance,
     nonlinear_verdict as nonlinear_verdict,
+    periodic_orbit as periodic_orbit,
+    stability_envelope as stability_envelope,
 )

@@ -27,6 +27,9 @@ rotorjax.analysis.continue_cycles): for a subcritical design the unstable cycle 
 the stability envelope (the largest disturbance that still decays) and its fold the speed Ω_fold
 below which no large cycle exists.
 It writes the bifurcation diagram (PNG) and the branch (CSV), named by --envelope-out.
+--verdict (implies --hopf) reads the nonlinear verdict off that branch (rotorjax.analysis.
+nonlinear_verdict): benign, hard (with Ω_jump, where the small stable cycle folds or loses
+stability before 0.3 c_b) or subcritical (with Ω_fold, the lowest speed of a large whirl).
 The model file's schema is in rotorjax/cli/_system_model.py; see
 examples/jeffcott.toml and examples/rotor.toml.
 
@@ -37,6 +40,7 @@ examples:
   rotorjax stability examples/jeffcott.toml --speed 5000 --modes 4 --json
   rotorjax stability examples/rotor.toml --range 2000:18000 --campbell campbell.png
   rotorjax stability examples/jeffcott.toml --envelope --envelope-out jeffcott_envelope
+  rotorjax stability examples/jeffcott.toml --verdict
 """
 
 DEFAULT_MODES = 3
@@ -93,6 +97,14 @@ def configure(parser) -> None:
         help="(implies --hopf) the normal-form amplitude at a few speeds, and the branch of limit "
         "cycles continued from the Hopf point with its Floquet stability and fold: writes "
         "PREFIX.png (bifurcation diagram) and PREFIX.csv (the branch)",
+    )
+    parser.add_argument(
+        "--verdict",
+        action="store_true",
+        help="(implies --hopf) the nonlinear verdict from the branch of limit cycles (harmonic "
+        "balance): benign (the whirl grows smoothly to 0.3 c_b), hard (the small cycle folds or "
+        "loses stability first, at Ω_jump) or subcritical (with Ω_fold, the lowest speed of a "
+        "large whirl)",
     )
     parser.add_argument(
         "--envelope-out",
@@ -353,6 +365,38 @@ def cycles_doc(system, hopf_result, settings, *, points: int = ENVELOPE_BRANCH_P
     return doc, branch, env
 
 
+def verdict_doc(system, hopf_result, settings) -> dict:
+    """`--verdict`: `rotorjax.analysis.nonlinear_verdict` over the speed range, as a document."""
+    import warnings
+
+    from .. import analysis
+
+    lo, hi = settings.omega_range
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            v = analysis.nonlinear_verdict(system, hopf_result, omega_range=(lo, hi))
+    except (ValueError, analysis.PeriodicOrbitError) as e:
+        raise SolveFailed(f"--verdict: no branch of limit cycles: {e}") from None
+
+    def speed(w):
+        w = _finite(w)
+        return (None, None) if w is None else (w, w / RPM)
+
+    doc = {"outcome": v.outcome, "message": v.message}
+    for key in ("omega_fold", "omega_jump", "omega_limit"):
+        w, rpm = speed(getattr(v, key))
+        doc[f"{key}_rad_s"] = w
+        doc[f"speed_{key.removeprefix('omega_')}_rpm"] = rpm
+    doc["amplitude_limit_m"] = v.amplitude_limit
+    doc["jump_amplitude_m"] = _finite(v.jump_amplitude)
+    doc["branch_points"] = len(v.branch)
+    doc["branch_stop_reason"] = v.branch.stop_reason
+    doc["max_truncation_error"] = _finite(v.branch.stats.get("max_truncation_error"))
+    doc["warnings"] = [str(w.message) for w in caught]
+    return doc
+
+
 def _normal_form_amplitude(h, omega):
     try:
         return float(max(float(x) for x in h.journal_amplitude(omega).reshape(-1)))
@@ -416,6 +460,7 @@ def analyse(
     hopf: bool = False,
     envelope: bool = False,
     envelope_points: int = ENVELOPE_BRANCH_POINTS,
+    verdict: bool = False,
 ):
     """Every analysis of the verb: the JSON document and the (unplotted) pieces.
 
@@ -459,9 +504,11 @@ def analyse(
         },
     }
     parts = {"equilibrium": eq, "stability": st, "threshold": th}
-    if hopf or envelope:
+    if hopf or envelope or verdict:
         doc["hopf"] = _hopf_doc(system, settings, envelope, threshold=th)
         h = doc["hopf"].pop("_hopf_result", None)
+        if verdict and h is not None:
+            doc["hopf"]["verdict"] = verdict_doc(system, h, settings)
         if envelope and h is not None:
             cyc, branch, env = cycles_doc(
                 system,
@@ -566,6 +613,11 @@ def format_report(doc: dict) -> str:
                     "—" if x is None else f"{x * 1e6:.3g}" for x in p["journal_amplitude_m"]
                 )
                 lines.append(f"    {p['speed_rpm']:>10.6g} rpm: {amp} µm")
+            if "verdict" in h:
+                v = h["verdict"]
+                lines += ["", f"Nonlinear verdict: {v['outcome']}", f"  {v['message']}"]
+                for w in v["warnings"]:
+                    lines.append(f"  warning: {w}")
             if "cycles" in h:
                 cy = h["cycles"]
                 lines += [
@@ -617,7 +669,13 @@ def run(args) -> int:
     points = _envelope_points(args) if envelope else ENVELOPE_BRANCH_POINTS
     try:
         doc, parts = analyse(
-            model, settings, n, hopf=args.hopf, envelope=envelope, envelope_points=points
+            model,
+            settings,
+            n,
+            hopf=args.hopf,
+            envelope=envelope,
+            envelope_points=points,
+            verdict=bool(getattr(args, "verdict", False)),
         )
     except SolveFailed as e:
         print(f"rotorjax stability: error: {e}", file=sys.stderr)

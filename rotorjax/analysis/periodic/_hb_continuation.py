@@ -11,13 +11,13 @@ points) are those of the shooting continuation, from the same `CycleBranch` asse
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
 
 import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 import optimistix as optx
 
+from ._events import _branch, _stationary
 from ._harmonic_balance import (
     HBConfig,
     _phase,
@@ -26,21 +26,8 @@ from ._harmonic_balance import (
     hb_equations,
     orbit_from_coefficients,
 )
-from ._periodic import COLLAPSED, CONVERGED, STATUS_MESSAGES, _branch, _stationary
-
-
-@dataclass(frozen=True)
-class StepControl:
-    """The continuation's step-size rules (arclength in the weighted unknowns)."""
-
-    shrink: float = 0.5  # factor on a rejected step
-    grow: float = 1.5  # factor after an easy correction
-    easy_newton: int = 4  # Newton steps at most for a correction to count as easy
-    min_fraction: float = 1 / 64  # smallest step, as a fraction of the first
-    max_factor: float = 5.0  # default largest step, as a multiple of the first
-
-
-STEP_CONTROL = StepControl()
+from ._orbit import COLLAPSED, CONVERGED, STATUS_MESSAGES
+from ._steps import STEP_CONTROL, StepControl
 
 
 @eqx.filter_jit

@@ -55,8 +55,8 @@ import jax.numpy as jnp
 import numpy as np
 import optimistix as optx
 
-from ..system._base import AbstractSystem
-from ._periodic import (
+from ...system._base import AbstractSystem
+from ._orbit import (
     COLLAPSE_AMPLITUDE,
     COLLAPSED,
     CONVERGED,
@@ -67,11 +67,10 @@ from ._periodic import (
     PeriodicOrbit,
     PeriodicOrbitError,
     VectorField,
-    _analyse,
-    _config,
     _problem,
     _semi_amplitude,
 )
+from ._shooting import _analyse, _config
 
 DEFAULT_HARMONICS = 12
 DEFAULT_NEWTON_TOL = 1e-10
@@ -295,7 +294,7 @@ def _fit_trajectory(ts, qs, scale, H):
 
 def _coefficients_from_guess(problem, guess, omega, H):
     """(C, ω) from a HopfResult, a PeriodicOrbit, or a trajectory (ts, qs) over one period."""
-    from ._hopf import HopfResult
+    from .._hopf import HopfResult
 
     s = np.asarray(problem.scale)
     if isinstance(guess, PeriodicOrbit):

@@ -21,10 +21,13 @@ import math
 import equinox as eqx
 import numpy as np
 
-from ._periodic import NEIMARK_SACKER, PERIOD_DOUBLING, CycleBranch, continue_cycles
+from ._continuation import continue_cycles
+from ._events import NEIMARK_SACKER, PERIOD_DOUBLING, CycleBranch
 
 BENIGN, HARD, SUBCRITICAL, UNDETERMINED = "benign", "hard", "subcritical", "undetermined"
 DEFAULT_AMPLITUDE_LIMIT = 0.3  # × c_b
+# largest truncation error of an orbit whose Floquet verdict the jump target is read from
+RESOLVED_TRUNCATION = 1e-3
 
 
 class NonlinearVerdict(eqx.Module):
@@ -67,14 +70,26 @@ def _crossing(x0, x1, y0, y1, level):
 
 
 def _stable_amplitude_at(branch, start, omega):
-    """The amplitude of a stable stretch of the branch (points ≥ start) that covers `omega`."""
+    """The amplitude of a stable stretch of the branch (points ≥ start) that covers `omega`, and
+    None; or NaN and the reason (none found, or found only on orbits that the harmonics do not
+    resolve: truncation error > RESOLVED_TRUNCATION, where the multipliers are not trusted)."""
     om, amp, st = branch.omega, branch.amplitude, branch.stable
+    trunc = np.array([o.truncation_error for o in branch.orbits])
+    unresolved = None
     for k in range(max(start, 1), len(branch)):
         if st[k] and st[k - 1] and min(om[k - 1], om[k]) <= omega <= max(om[k - 1], om[k]):
-            return float(
-                np.interp(omega, *zip(*sorted([(om[k - 1], amp[k - 1]), (om[k], amp[k])])))
-            ), k
-    return math.nan, None
+            t = float(np.nanmax(trunc[k - 1 : k + 1]))
+            if not t <= RESOLVED_TRUNCATION:
+                unresolved = t
+                continue
+            pts = sorted([(om[k - 1], amp[k - 1]), (om[k], amp[k])])
+            return float(np.interp(omega, *zip(*pts))), None
+    if unresolved is not None:
+        return math.nan, (
+            f"a stable cycle there is not resolved by the harmonics (truncation error "
+            f"{unresolved:.2g} > {RESOLVED_TRUNCATION:g}): raise n_harmonics"
+        )
+    return math.nan, f"no large stable cycle found before the branch stopped ({branch.stop_reason})"
 
 
 def verdict_from_branch(branch: CycleBranch, amplitude_limit: float) -> NonlinearVerdict:
@@ -114,16 +129,15 @@ def verdict_from_branch(branch: CycleBranch, amplitude_limit: float) -> Nonlinea
                 "there"
             )
         else:
-            a, _ = _stable_amplitude_at(branch, first_fold.index, w_th)
+            a, why = _stable_amplitude_at(branch, first_fold.index, w_th)
             fields.update(omega_fold=float(first_fold.omega), jump_amplitude=a, jump_omega=w_th)
             msg = (
                 f"subcritical: fold of cycles at Ω_fold = {first_fold.omega:.6g} rad/s "
                 f"({first_fold.omega / w_th:.4f} Ω_th), the lowest speed of a large whirl; "
                 + (
                     f"past Ω_th the rotor jumps to a stable cycle of semi-amplitude {a:.4g} m"
-                    if np.isfinite(a)
-                    else "no large stable cycle found before the branch stopped "
-                    f"({branch.stop_reason})"
+                    if why is None
+                    else f"the cycle it jumps to at Ω_th: {why}"
                 )
             )
         return NonlinearVerdict(outcome=SUBCRITICAL, message=msg, **fields)
@@ -173,16 +187,15 @@ def verdict_from_branch(branch: CycleBranch, amplitude_limit: float) -> Nonlinea
             f"at Ω_jump = {w_jump:.6g} rad/s"
         )
         after = k
-    a, _ = _stable_amplitude_at(branch, after + 1, w_jump)
+    a, why = _stable_amplitude_at(branch, after + 1, w_jump)
     fields.update(omega_jump=w_jump, jump_amplitude=a, jump_omega=w_jump)
     msg = (
         f"hard: the small stable cycle {how} ({w_jump / w_th:.4f} Ω_th) before reaching "
         f"amplitude_limit = {amplitude_limit:.4g} m; "
         + (
             f"above it the rotor jumps to a stable cycle of semi-amplitude {a:.4g} m"
-            if np.isfinite(a)
-            else "no large stable cycle found on the branch before it stopped "
-            f"({branch.stop_reason}): the rotor may reach the bearing wall"
+            if why is None
+            else f"what it jumps to: {why}; the rotor may reach the bearing wall"
         )
     )
     return NonlinearVerdict(outcome=HARD, message=msg, **fields)

@@ -1,0 +1,230 @@
+"""The periodic-orbit result and the vector fields the periodic-orbit analyses take.
+
+Every solver here (shooting, harmonic balance) takes a rotorjax system (`AbstractSystem`,
+balanced, at constant speed Ω [rad/s]), a `VectorField`, or a plain callable `fn(x, omega) -> ẋ`
+(wrapped in a `VectorField` with unit scale); the last two let the same code run on textbook
+normal forms. The solves work on the scaled state u = q/s of `rotorjax.analysis.simulate`
+(positions in c_b, velocities in √(g c_b)). For a system the journal must stay inside its
+bearing: a state at or beyond the shell makes the vector field NaN (as in `simulate`), and the
+orbit reports it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array
+
+from ...system._base import AbstractSystem
+from .._simulate import is_autonomous, rub_ratios, state_scale
+
+# Outcome of a periodic-orbit solve (`PeriodicOrbit.status`).
+CONVERGED, NOT_CONVERGED, FLOW_FAILED, COLLAPSED, WALL = 0, 1, 2, 3, 4
+STATUS_MESSAGES = {
+    CONVERGED: "periodic orbit found",
+    NOT_CONVERGED: (
+        "Newton did not converge on the periodicity equations: the guess is too far from any "
+        "periodic orbit (or the orbit is too unstable for single shooting: raise n_segments)"
+    ),
+    FLOW_FAILED: (
+        "the flow failed during the solve (the state left the bearing clearance, or the step "
+        "size collapsed): the guess is too far from any periodic orbit inside the bearing"
+    ),
+    COLLAPSED: (
+        "the solve collapsed onto an equilibrium (a constant state is 'periodic' with any "
+        "period): no limit cycle near the guess"
+    ),
+    WALL: "the orbit leaves the bearing clearance (film-based eccentricity ratio >= 1)",
+}
+
+DEFAULT_RTOL = 1e-10
+DEFAULT_N_SAVE = 256
+COLLAPSE_AMPLITUDE = 1e-6  # orbit size [scaled units] below which it is an equilibrium
+
+
+class PeriodicOrbitError(RuntimeError):
+    """`periodic_orbit(..., throw=True)` found no periodic orbit (the message says why)."""
+
+
+class VectorField(eqx.Module):
+    """A generic autonomous ODE ẋ = fn(x, omega), for the periodic-orbit analyses.
+
+    - `fn(x, omega) -> ẋ`: a pure JAX function of the state (shape `(n_states,)`) and the
+      parameter `omega` (a scalar; for a rotor, the speed [rad/s]).
+    - `n_states`: the state dimension.
+    - `scale`: per-state scale s (the solves work on x/s; tolerances refer to it), default 1.
+    """
+
+    fn: Callable = eqx.field(static=True)
+    n_states: int = eqx.field(static=True)
+    scale: Array
+
+    def __init__(self, fn, n_states: int, scale=None):
+        if not callable(fn):
+            raise ValueError(f"fn = {fn!r} is invalid: must be a callable fn(x, omega) -> dx/dt")
+        n = int(n_states)
+        if n < 2:
+            raise ValueError(f"n_states = {n_states!r} is invalid: a periodic orbit needs >= 2")
+        self.fn = fn
+        self.n_states = n
+        dtype = jnp.result_type(float)
+        s = jnp.ones((n,), dtype) if scale is None else jnp.asarray(scale, dtype)
+        if s.shape != (n,) or not bool(jnp.all(s > 0)):
+            raise ValueError(f"scale = {scale!r} is invalid: must be {n} positive numbers")
+        self.scale = s
+
+    def f(self, x, omega):
+        return self.fn(x, omega)
+
+
+class _Problem(eqx.Module):
+    """The scaled vector field the solves work on (a system or a `VectorField`)."""
+
+    system: AbstractSystem | None
+    field: VectorField | None
+    scale: Array
+    measure: Callable | None = eqx.field(static=True)
+
+    @property
+    def n(self) -> int:
+        return self.scale.shape[0]
+
+    def rhs(self, u, omega):
+        q = u * self.scale
+        if self.system is None:
+            return self.field.f(q, omega) / self.scale
+        # Outside the shell the film force is undefined: return NaN there without calling the
+        # bearing, so that an adaptive step is rejected (as in `simulate`).
+        bad = ~(jnp.max(rub_ratios(self.system, q)) < 1.0) | ~jnp.all(jnp.isfinite(q))
+        q_safe = jnp.where(bad, jnp.zeros_like(q), q)
+        dq = self.system.f(q_safe, omega)
+        return jnp.where(bad, jnp.nan, dq / self.scale)
+
+    def rub(self, q):
+        """Largest film-based eccentricity ratio (0 for a generic field)."""
+        if self.system is None:
+            return jnp.zeros((), q.dtype)
+        return jnp.max(rub_ratios(self.system, q))
+
+    def amplitude_signal(self, q):
+        """The scalar whose semi-amplitude is the orbit's `amplitude`."""
+        if self.measure is not None:
+            return self.measure(q)
+        if self.system is None:
+            return q[0]
+        return self.system.journal_relative(q)[0][0]
+
+
+def _problem(system, measure=None) -> _Problem:
+    if isinstance(system, AbstractSystem):
+        if not is_autonomous(system, None):
+            raise ValueError(
+                "system is invalid for periodic_orbit: it must be autonomous (no unbalance, no "
+                "foundation motion); a forced rotor's periodic response needs a non-autonomous "
+                "formulation"
+            )
+        scale, _ = state_scale(system, jnp.result_type(float))
+        return _Problem(system.unchecked(), None, scale, measure)
+    if isinstance(system, VectorField):
+        return _Problem(None, system, system.scale, measure)
+    raise ValueError(
+        f"system = {system!r} is invalid: must be a rotorjax system (AbstractSystem) or a "
+        "rotorjax.analysis.VectorField (wrap a callable fn(x, omega) as VectorField(fn, n))"
+    )
+
+
+def _semi_amplitude(signal) -> float:
+    """(max − min)/2 of a periodic sampled signal, each extreme refined by a parabola through
+    its three neighbouring samples (error O(h⁴) instead of O(h²))."""
+    x = np.asarray(signal, float)
+
+    def peak(y):
+        i = int(np.argmax(y))
+        a, b, c = y[i - 1], y[i], y[(i + 1) % y.size]
+        den = a - 2 * b + c
+        return b - 0.125 * (a - c) ** 2 / den if den < 0 else b
+
+    return 0.5 * (peak(x) + peak(-x))
+
+
+def _trivial_index(mult) -> int:
+    return int(np.argmin(np.abs(mult - 1.0)))
+
+
+class PeriodicOrbit(eqx.Module):
+    """A periodic orbit and its Floquet stability.
+
+    - `omega`: the parameter (speed [rad/s] for a rotor); `period` T [s]; `frequency` 2π/T.
+    - `state`: the orbit's point at t = 0 (SI, shape `(n,)`); `ts` [s] `(N,)` and `orbit`
+      `(N, n)`: one period sampled from it.
+    - `multipliers` (complex, `(n,)`): the Floquet multipliers (eigenvalues of `monodromy`, the
+      SI monodromy matrix ∂φ_T/∂q0); `trivial_multiplier`: the one closest to 1 (the phase
+      direction); `trivial_error` = |μ_trivial − 1|; `spectral_radius`: the largest |μ| of the
+      others; `stable`: spectral_radius < 1.
+    - `amplitude`: the semi-amplitude (max − min)/2 over the orbit of the measured signal (for a
+      rotor, the x displacement of journal 0 relative to its housing [m]; for a `VectorField`,
+      x[0] unless a `measure` was given); `max_rub`: the largest film-based eccentricity ratio
+      along the orbit (0 for a `VectorField`).
+    - `status` (`CONVERGED`, `NOT_CONVERGED`, `FLOW_FAILED`, `COLLAPSED`, `WALL`), `converged`,
+      `message`; `residual`: the largest continuity/phase residual (scaled units).
+    - `stats`: `newton_steps`, `flow_evaluations` (one-period integrations, with or without
+      tangents, counted per segment), `n_segments` (shooting) or `n_harmonics`, `n_time`
+      (harmonic balance).
+    - `method`: "shooting" or "harmonic_balance"; for harmonic balance, `harmonics`: the Fourier
+      coefficients of the scaled state (rows a_0, a_1…a_H, b_1…b_H) and `truncation_error`: the
+      2H-harmonic residual at the H-harmonic solution, relative (NaN for shooting).
+    """
+
+    omega: float
+    period: float
+    state: Array
+    ts: Array
+    orbit: Array
+    multipliers: Array
+    monodromy: Array
+    amplitude: float
+    max_rub: float
+    residual: float
+    status: int
+    stats: dict
+    segment_states: Array  # scaled segment starts (for continuation)
+    method: str = eqx.field(static=True, default="shooting")
+    harmonics: Array | None = None  # scaled Fourier coefficients (harmonic balance)
+    truncation_error: float = float("nan")
+
+    @property
+    def converged(self) -> bool:
+        return self.status == CONVERGED
+
+    @property
+    def message(self) -> str:
+        return STATUS_MESSAGES[self.status]
+
+    @property
+    def frequency(self) -> float:
+        return 2 * np.pi / self.period
+
+    @property
+    def trivial_multiplier(self):
+        m = np.asarray(self.multipliers)
+        return m[_trivial_index(m)]
+
+    @property
+    def trivial_error(self) -> float:
+        return float(abs(self.trivial_multiplier - 1.0))
+
+    @property
+    def nontrivial_multipliers(self):
+        m = np.asarray(self.multipliers)
+        return np.delete(m, _trivial_index(m))
+
+    @property
+    def spectral_radius(self) -> float:
+        return float(np.max(np.abs(self.nontrivial_multipliers)))
+
+    @property
+    def stable(self) -> bool:
+        return self.spectral_radius < 1.0
