@@ -226,3 +226,31 @@ def test_envelope_writes_diagram_and_branch_csv(capsys, tmp_path):
     np.testing.assert_allclose(rows["amplitude_per_clearance"][0], 0.05, rtol=0.02)
     assert cy["stop_reason"] and doc["hopf"]["supercritical"] in (True, False)
     assert len(doc["hopf"]["envelope"]) == 6  # the normal-form points, as before
+
+
+@pytest.mark.slow
+def test_verdict_matches_library(capsys, tmp_path):
+    """`--verdict`: the outcome and speeds equal `nonlinear_verdict` on the same model (short
+    bearings, the Jeffcott example: subcritical), in the JSON and in the printed report."""
+    text = (EXAMPLES / "jeffcott.toml").read_text()
+    for old in ("preload = 0.5", "pads = [[10, 170], [190, 350]]", "grid = [16, 64]"):
+        text = text.replace(old, "")
+    text = text.replace('type = "lemon"', 'type = "short"')
+    model = tmp_path / "short.toml"
+    model.write_text(text)
+    doc = run_json(capsys, str(model), "--verdict")
+    v = doc["hopf"]["verdict"]
+    m = read_system_model(model)
+    h = analysis.hopf(m.system, m.analysis.omega_range)
+    ref = analysis.nonlinear_verdict(m.system, h, omega_range=m.analysis.omega_range)
+    assert v["outcome"] == ref.outcome and v["outcome"] in ("benign", "hard", "subcritical")
+    for key in ("omega_fold", "omega_jump", "omega_limit"):
+        w = getattr(ref, key)
+        if math.isnan(w):
+            assert v[f"{key}_rad_s"] is None
+        else:
+            assert v[f"{key}_rad_s"] == pytest.approx(w, rel=1e-9)
+    assert v["message"] == ref.message
+    assert main(["stability", str(model), "--verdict"]) == 0
+    out = capsys.readouterr().out
+    assert f"Nonlinear verdict: {ref.outcome}" in out

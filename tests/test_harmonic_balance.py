@@ -302,13 +302,30 @@ def test_verdict_subcritical(lemon_sub):
     assert np.isnan(v.omega_jump)
     assert v.envelope_omega[0] == pytest.approx(v.omega_fold)
     assert v.envelope_omega[-1] == pytest.approx(w) and v.envelope_amplitude[-1] == 0.0
-    # the cycles from Ω_th to the fold are unstable (resolved: truncation < 1e-2 there), and the
-    # branch turns back up in Ω past the fold. (Beyond it the orbit nears the wall: at 16 harmonics
-    # its truncation error is several % and its multipliers are not asserted.)
+    # the cycles from Ω_th to the fold are unstable and the branch turns back up in Ω past the
+    # fold. (Beyond it the orbit nears the wall: at 16 harmonics its truncation error is several %
+    # and its multipliers are not asserted; the fold's convergence in H is the slow test below.)
     b = v.branch
     k = b.folds[0].index
-    assert np.all(~b.stable[:k]) and max(o.truncation_error for o in b.orbits[:k]) < 1e-2
+    assert np.all(~b.stable[:k])
     assert np.all(np.diff(b.omega[:k]) < 0) and b.omega[k + 2] > b.omega[k]
+
+
+@pytest.mark.slow
+def test_fold_converges_in_harmonics(lemon_sub):
+    """Ω_fold of the subcritical design with 16 and 24 harmonics agrees to 1e-3 relative (measured:
+    0.76281, 0.76321 and, with 32, 0.76326 Ω_th at 8×32), although the orbits at the fold have a
+    truncation error of ~1e-2 at 16 harmonics."""
+    h = lemon_sub
+    w = float(h.omega_th)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        folds = [
+            continue_cycles(h.system, h, (0.3 * w, 2 * w), n_harmonics=H, max_points=16).omega_fold
+            for H in (16, 24)
+        ]
+    print(f"\nΩ_fold/Ω_th = {folds[0] / w:.6f} (H = 16), {folds[1] / w:.6f} (H = 24)")
+    assert abs(folds[0] / folds[1] - 1) < 1e-3
 
 
 # --------------------------------------------------------------------------------------------------
@@ -345,3 +362,49 @@ def test_bad_input_is_clear(short_hopf):
     # below the quintic's fold there is no cycle: the solve says why
     with pytest.raises(PeriodicOrbitError, match="omega = -0.6"):
         harmonic_balance(FIELD, -0.6, _circle(0.8), n_harmonics=4)
+
+
+# --------------------------------------------------------------------------------------------------
+# jit, vmap and grad through the solve
+
+
+def test_solve_composes_with_vmap_and_grad(short_hopf):
+    """The harmonic-balance core (`hb_solve`) under `vmap` over speeds equals the loop, and the
+    derivative of the whirl frequency with respect to Ω and to the bearing viscosity (implicit
+    differentiation through optimistix, the custom JVP's parameter tangents) matches central
+    differences."""
+    import equinox as eqx
+    import jax
+
+    from rotorjax.analysis.periodic._harmonic_balance import hb_config, hb_solve
+    from rotorjax.analysis.periodic._orbit import _problem
+
+    h = short_hopf
+    w = float(h.omega_th)
+    o = harmonic_balance(h.system, 0.97 * w, h, n_harmonics=8)
+    C0, wref = jnp.asarray(o.harmonics), jnp.asarray(o.frequency)
+    cfg = hb_config(8, None, 1e-12, 30)
+
+    def whirl(system, omega):
+        C, ww, ok, res, steps = hb_solve(_problem(system), omega, C0, 1.0, C0, wref, cfg)
+        return ww * wref
+
+    oms = jnp.asarray([0.965, 0.97, 0.975]) * w
+    batched = jax.vmap(lambda om: whirl(h.system, om))(oms)
+    loop = jnp.stack([whirl(h.system, om) for om in oms])
+    np.testing.assert_allclose(batched, loop, rtol=1e-12)
+
+    d_ad = jax.grad(lambda om: whirl(h.system, om))(oms[1])
+    e = 1e-4 * w
+    d_fd = (whirl(h.system, oms[1] + e) - whirl(h.system, oms[1] - e)) / (2 * e)
+    np.testing.assert_allclose(d_ad, d_fd, rtol=1e-5)
+
+    def with_mu(mu):
+        b = eqx.tree_at(lambda s: s.viscosity, h.system.bearing, mu)
+        return eqx.tree_at(lambda s: s.bearings, h.system, (b, b))
+
+    mu0 = float(h.system.bearing.viscosity)
+    g_ad = jax.grad(lambda mu: whirl(with_mu(mu), oms[1]))(jnp.asarray(mu0))
+    em = 1e-4 * mu0
+    g_fd = (whirl(with_mu(mu0 + em), oms[1]) - whirl(with_mu(mu0 - em), oms[1])) / (2 * em)
+    np.testing.assert_allclose(g_ad, g_fd, rtol=1e-5)

@@ -176,12 +176,19 @@ def _aft_jvp(primals, tangents, *, n_time):
     dF = jnp.zeros_like(Fu)
     if dC is not None:
         dF = dF + jnp.einsum("jab,jb->ja", J, synthesise(dC, n_time))
-    if jax.tree_util.tree_leaves((dproblem, domega)):
+    if domega is not None:
+        # ∂f/∂Ω at every time point from one unit tangent: it depends on the primals only, so
+        # under `jacfwd` (a tangent batch) it is computed once and scaled by each tangent
+        dFdw = jax.jvp(
+            lambda w: jax.vmap(lambda u: problem.rhs(u, w))(U), (omega,), (jnp.ones_like(omega),)
+        )[1]
+        dF = dF + dFdw * domega
+    if jax.tree_util.tree_leaves(dproblem):
         # the parameters' tangents (e.g. implicit differentiation with respect to the design)
-        def g(p, w):
-            return jax.vmap(lambda u: p.rhs(u, w))(U)
+        def g(p):
+            return jax.vmap(lambda u: p.rhs(u, omega))(U)
 
-        _, dFp = eqx.filter_jvp(g, (problem, omega), (dproblem, domega))
+        _, dFp = eqx.filter_jvp(g, (problem,), (dproblem,))
         dF = dF + dFp
     return out, analyse(dF, H)
 
