@@ -408,3 +408,41 @@ def test_solve_composes_with_vmap_and_grad(short_hopf):
     em = 1e-4 * mu0
     g_fd = (whirl(with_mu(mu0 + em), oms[1]) - whirl(with_mu(mu0 - em), oms[1])) / (2 * em)
     np.testing.assert_allclose(g_ad, g_fd, rtol=1e-5)
+
+
+@pytest.mark.slow
+def test_sweep_verdict_and_chart(tmp_path):
+    """`sweep(..., verdict=True)` over Γ at K̄ = 5 (8×32): every point with a Hopf point gets an
+    outcome consistent with its type (subcritical ⇔ l1 > 0; Ω_fold < Ω_th on subcritical points,
+    Ω_jump > Ω_th on hard ones), the demo's point Γ = 0.1 is hard, the table carries the columns
+    and the chart draws the Ω̄_jump / Ω̄_fold lines."""
+    from rotorjax import plot
+    from rotorjax.analysis import sweep
+
+    def make(p):
+        return jeffcott_from_groups(gamma=p["gamma"], stiffness_bar=5.0, grid=(8, 32))
+
+    gammas = jnp.asarray([0.1, 0.3, 1.0, 2.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = sweep(make, {"gamma": gammas}, (20.0, 20000.0), n_scan=40, verdict=True, progress=False)
+    v = r.verdict
+    print("\n" + "\n".join(f"Γ = {g:g}: {m}" for g, m in zip(np.asarray(gammas), v.messages)))
+    assert v.outcome[0] == "hard"
+    for i in range(len(r)):
+        if not r.found[i]:
+            assert v.outcome[i] == "none"
+            continue
+        assert (v.outcome[i] == "subcritical") == bool(r.subcritical[i])
+        if v.outcome[i] == "subcritical" and np.isfinite(v.omega_fold[i]):
+            assert v.omega_fold[i] < r.omega_th[i]
+        if v.outcome[i] == "hard":
+            assert v.omega_jump[i] > r.omega_th[i]
+            np.testing.assert_allclose(
+                v.omega_bar_jump[i, 0] / r.omega_bar_th[i, 0], v.omega_jump[i] / r.omega_th[i]
+            )
+    row = r.rows()[0]
+    assert row["outcome"] == "hard" and row["omega_jump"] == pytest.approx(v.omega_jump[0])
+    fig = plot.verdict_chart(r, "K̄ = 5")
+    fig.savefig(tmp_path / "verdict.png")
+    assert len(fig.axes[0].lines) >= 2

@@ -47,7 +47,9 @@ from ._stability import (
 from ._sweep import (
     NORMAL_FORM_FAILED as NORMAL_FORM_FAILED,
     SweepResult as SweepResult,
+    SweepVerdict as SweepVerdict,
     sweep as sweep,
+    sweep_verdict as sweep_verdict,
 )
 from ._threshold import ThresholdResult as ThresholdResult, threshold_speed as threshold_speed
 from .periodic import (

@@ -189,6 +189,74 @@ def _lineax_ignores_sharding():
         lm.strip_weak_dtype = original
 
 
+class SweepVerdict(eqx.Module):
+    """The nonlinear verdict of every sweep point (`sweep(..., verdict=True)`; see
+    `rotorjax.analysis.nonlinear_verdict`), NumPy arrays with leading axis N.
+
+    - `outcome` (N,) str: "benign", "hard", "subcritical", "undetermined", or "none" where the
+      point has no Hopf point, "failed" where the branch could not be started (see `messages`).
+    - `omega_fold`, `omega_jump`, `omega_limit` [rad/s] (NaN where they do not apply), and
+      `omega_bar_fold`, `omega_bar_jump` (N, n_bearings): the same as Ω̄ = Ω √(c_b,k/g).
+    - `messages`: the verdict's sentence per point.
+    """
+
+    outcome: np.ndarray
+    omega_fold: np.ndarray
+    omega_jump: np.ndarray
+    omega_limit: np.ndarray
+    omega_bar_fold: np.ndarray
+    omega_bar_jump: np.ndarray
+    messages: list
+
+
+def sweep_verdict(result, progress: bool = True, **options) -> SweepVerdict:
+    """`nonlinear_verdict` at every point of a `SweepResult` with a Hopf point. The points share
+    one model structure, so the compiled harmonic-balance solves are reused; the points run one
+    after another (not under `vmap`). A point whose branch cannot be started is marked
+    "failed" with the reason, never raised."""
+    from .periodic import PeriodicOrbitError, nonlinear_verdict
+
+    n = len(result)
+    nb = result.gamma.shape[1]
+    outcome = np.full(n, "none", dtype=object)
+    w = {k: np.full(n, np.nan) for k in ("omega_fold", "omega_jump", "omega_limit")}
+    bars = {k: np.full((n, nb), np.nan) for k in ("omega_fold", "omega_jump")}
+    messages = list(result.messages)
+    idx = np.nonzero(result.found)[0]
+    bar = None
+    if progress and len(idx) > 1:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(idx), unit="pt", desc="verdict", leave=False)
+    try:
+        for i in idx:
+            h = result.hopf_result(i)
+            try:
+                v = nonlinear_verdict(h.system, h, **options)
+            except (ValueError, PeriodicOrbitError) as e:
+                outcome[i], messages[i] = "failed", f"no branch of cycles: {e}"
+            else:
+                outcome[i], messages[i] = v.outcome, v.message
+                for k in w:
+                    w[k][i] = getattr(v, k)
+                for k in bars:
+                    om = getattr(v, k)
+                    if np.isfinite(om):
+                        bars[k][i] = [float(h.system.speed_bar(om, j)) for j in range(nb)]
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    return SweepVerdict(
+        outcome=outcome,
+        omega_bar_fold=bars["omega_fold"],
+        omega_bar_jump=bars["omega_jump"],
+        messages=messages,
+        **w,
+    )
+
+
 class SweepResult(eqx.Module):
     """The table of a sweep: one row per parameter point (NumPy arrays, leading axis N).
 
@@ -217,6 +285,7 @@ class SweepResult(eqx.Module):
     sommerfeld_o: np.ndarray
     status: np.ndarray
     hopf_results: Any
+    verdict: SweepVerdict | None = None
 
     def hopf_result(self, i: int):
         """The `HopfResult` of point `i` (raises when that point has no Hopf point)."""
@@ -302,6 +371,15 @@ class SweepResult(eqx.Module):
             row["type"] = types[i]
             row["status"] = int(self.status[i])
             row["message"] = msgs[i]
+            if self.verdict is not None:
+                v = self.verdict
+                row["outcome"] = str(v.outcome[i])
+                for key in ("omega_fold", "omega_jump", "omega_limit"):
+                    row[key] = num(getattr(v, key)[i])
+                for k in range(nb):
+                    row[f"omega_bar_fold_{k + 1}"] = num(v.omega_bar_fold[i, k])
+                    row[f"omega_bar_jump_{k + 1}"] = num(v.omega_bar_jump[i, k])
+                row["verdict"] = v.messages[i]
             out.append(row)
         return out
 
@@ -403,6 +481,8 @@ def sweep(
     route: str = "kuznetsov",
     progress: bool = True,
     devices=None,
+    verdict: bool = False,
+    verdict_options: dict | None = None,
 ) -> SweepResult:
     """Ω_th, the bifurcation type and the whirl ratio at every point of a parameter batch.
 
@@ -430,6 +510,11 @@ def sweep(
       bearings, whose tridiagonal solves are batched over axial modes and pads whatever the
       points, is not sharded: by default it runs on the first device, and an explicit list of
       several CPU devices raises.
+
+    - `verdict`: also the nonlinear verdict of every point with a Hopf point (benign, hard or
+      subcritical, with Ω_fold, Ω_jump, Ω_limit: `rotorjax.analysis.nonlinear_verdict`, options
+      from `verdict_options`), in `SweepResult.verdict`. It continues each point's branch of
+      cycles by harmonic balance, one point after another.
 
     **Returns:** `SweepResult`. Failed points are marked by `status`, never raised.
     """
@@ -487,7 +572,7 @@ def sweep(
     )
     hopf_results, point = eqx.combine(arrays, static)
     table = jax.tree_util.tree_map(np.asarray, point)
-    return SweepResult(
+    result = SweepResult(
         params=params_np,
         omega_th=table.omega_th,
         omega0=table.omega0,
@@ -502,3 +587,7 @@ def sweep(
         status=table.status,
         hopf_results=hopf_results,
     )
+    if verdict:
+        v = sweep_verdict(result, progress=progress, **(verdict_options or {}))
+        result = eqx.tree_at(lambda r: r.verdict, result, v, is_leaf=lambda x: x is None)
+    return result

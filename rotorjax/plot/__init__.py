@@ -12,6 +12,7 @@ from ._stability import campbell as campbell
 from ._sweep import (
     stability_map as stability_map,
     threshold_chart as threshold_chart,
+    verdict_chart as verdict_chart,
     whirl_ratio_chart as whirl_ratio_chart,
 )
 from ._transient import (

@@ -151,6 +151,88 @@ def threshold_chart(
     )
 
 
+def verdict_chart(
+    results,
+    labels=None,
+    *,
+    x="gamma",
+    bearing: int = 0,
+    title: str | None = None,
+    figsize=None,
+):
+    """The paper's Fig. 6 with the nonlinear verdict: beside each Ω̄_th line, the Ω̄_fold line below
+    it on subcritical stretches (the lowest speed of a large whirl) and the Ω̄_jump line above it on
+    hard supercritical stretches (where the small stable cycle folds or loses stability), with
+    the band between them and Ω̄_th shaded: the speeds where the equilibrium's safety depends on
+    the size of a disturbance (below Ω_th) or the whirl jumps (above it).
+
+    **Arguments:** `results`: a `SweepResult` from `sweep(..., verdict=True)`, or a list of them
+    (e.g. one per K̄) with `labels`; `x`: "gamma" or "sommerfeld"; `bearing`: the bearing k.
+
+    **Returns:** `matplotlib.figure.Figure`.
+    """
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    results, labels = _as_list(results, labels)
+    fig, (ax,) = _figure(1, figsize or (6.4, 4.6))
+    for c, (res, lab) in enumerate(zip(results, labels)):
+        if res.verdict is None:
+            raise ValueError(
+                "results holds a SweepResult without a verdict: run sweep(..., verdict=True)"
+            )
+        k = int(bearing)
+        if not 0 <= k < res.gamma.shape[1]:
+            raise ValueError(
+                f"bearing = {bearing!r} is invalid: the sweep has {res.gamma.shape[1]}"
+            )
+        color = f"C{c % 10}"
+        xv, xlabel = _x_values(res, x, k)
+        th = np.asarray(res.omega_bar_th[:, k], float)
+        _typed_line(ax, xv, th, res.supercritical, res.subcritical, color, lab)
+        v = res.verdict
+        for key, style, outcome in (
+            ("omega_bar_fold", ":", "subcritical"),
+            ("omega_bar_jump", "-.", "hard"),
+        ):
+            y = np.where(v.outcome == outcome, np.asarray(getattr(v, key)[:, k], float), np.nan)
+            if np.any(np.isfinite(y)):
+                ax.plot(
+                    xv,
+                    y,
+                    color=color,
+                    linestyle=style,
+                    marker="v" if key.endswith("fold") else "^",
+                    markersize=4,
+                )
+                ax.fill_between(
+                    xv, th, y, where=np.isfinite(y), color=color, alpha=0.15, linewidth=0
+                )
+    _log_x(ax)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(r"$\bar\Omega = \Omega\sqrt{c_b/g}$")
+    ax.grid(True, which="both", alpha=0.3)
+    handles, names = ax.get_legend_handles_labels()
+    handles += [
+        Line2D([], [], color="0.3", **SUPER_STYLE),
+        Line2D([], [], color="0.3", **SUB_STYLE),
+        Line2D([], [], color="0.3", linestyle=":", marker="v", markersize=4),
+        Line2D([], [], color="0.3", linestyle="-.", marker="^", markersize=4),
+        Patch(color="0.3", alpha=0.15),
+    ]
+    names += [
+        r"$\bar\Omega_{th}$ supercritical",
+        r"$\bar\Omega_{th}$ subcritical",
+        r"$\bar\Omega_{fold}$ (subcritical: large whirl exists above)",
+        r"$\bar\Omega_{jump}$ (hard: the small cycle is lost)",
+        "band: disturbance-dependent / jump",
+    ]
+    ax.legend(handles, names, fontsize=7)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
 def whirl_ratio_chart(
     results,
     labels=None,
