@@ -26,6 +26,11 @@ grid 16×64 (8×32 with --quick). The Hopf point comes from `rotorjax.analysis.h
     .venv/bin/python benchmarks/bench_periodic.py            # 16×64
     .venv/bin/python benchmarks/bench_periodic.py --quick    # 8×32, 12 cycles
     .venv/bin/python benchmarks/bench_periodic.py --quick --hb-only   # section 3 only
+    .venv/bin/python benchmarks/bench_periodic.py --sweep-verdict     # section 4 only
+
+4. `sweep(..., verdict=True)` against a plain `sweep` on 16 Γ points (K̄ = 5, Γ = 0.05–5,
+   8×32): points per second of each (second call timed, compile reported apart) and the
+   overhead of the verdict.
 
 Output: a table on stdout and benchmarks/out/periodic.json.
 """
@@ -201,11 +206,51 @@ def hb_vs_shooting(grid, points, n_harmonics=16):
     return doc
 
 
+def sweep_verdict_bench(n_points=16):
+    """Section 4 of the module docstring."""
+    import warnings
+
+    from rotorjax.analysis import sweep
+
+    def make(p):
+        return jeffcott_from_groups(gamma=p["gamma"], stiffness_bar=5.0, grid=(8, 32))
+
+    params = {"gamma": jnp.geomspace(0.05, 5.0, n_points)}
+    rng = (20.0, 20000.0)
+    f_plain, t_plain, _ = _timed_twice(lambda: sweep(make, params, rng, n_scan=40, progress=False))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        f_v, t_v, r = _timed_twice(
+            lambda: sweep(make, params, rng, n_scan=40, progress=False, verdict=True)
+        )
+    outcomes = {k: int(np.sum(r.verdict.outcome == k)) for k in set(r.verdict.outcome)}
+    doc = dict(
+        points=n_points,
+        plain_s=t_plain,
+        plain_compile_s=f_plain - t_plain,
+        verdict_s=t_v,
+        verdict_compile_s=f_v - t_v,
+        plain_points_per_s=n_points / t_plain,
+        verdict_points_per_s=n_points / t_v,
+        overhead=t_v / t_plain,
+        outcomes=outcomes,
+    )
+    print(
+        f"sweep, {n_points} Γ points at 8×32: plain {n_points / t_plain:.2f} points/s "
+        f"({t_plain:.2f} s, compile {f_plain - t_plain:.1f} s); with verdict "
+        f"{n_points / t_v:.2f} points/s ({t_v:.2f} s, compile {f_v - t_v:.1f} s): "
+        f"{t_v / t_plain:.1f}× the plain sweep; outcomes {outcomes}",
+        flush=True,
+    )
+    return doc
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--hb-only", action="store_true", help="only section 3 (HB vs shooting)")
     ap.add_argument("--hb-points", type=int, default=8, help="section 3's max_points")
+    ap.add_argument("--sweep-verdict", action="store_true", help="only section 4")
     ap.add_argument(
         "--points",
         type=int,
@@ -215,6 +260,11 @@ def main():
     args = ap.parse_args()
     grid = (8, 32) if args.quick else (16, 64)
     OUT.mkdir(exist_ok=True)
+    if args.sweep_verdict:
+        (OUT / "periodic_sweep_verdict.json").write_text(
+            json.dumps(sweep_verdict_bench(), indent=2)
+        )
+        return
     branch_doc = hb_vs_shooting(grid, args.hb_points)
     (OUT / "periodic_hb.json").write_text(json.dumps(branch_doc, indent=2))
     if args.hb_only:

@@ -96,8 +96,11 @@ def test_free_free_euler_bernoulli_converges_order_2():
     errs = []
     for n in ns:
         w = natural_frequencies(uniform(L_SLENDER, D_SLENDER, n, **EB), rotary_inertia=False)
-        # Two rigid modes (translation, tilt) first; they are zero to round-off.
-        assert np.all(w[:2] < 1e-5 * ref[0])
+        # Two rigid modes (translation, tilt) first; they are zero to round-off. eigvalsh's
+        # eigenvalues carry an absolute error ~ n·eps·‖A‖ = n·eps·w_max², so a zero mode's
+        # frequency is bounded by √(n·eps)·w_max (it reached 0.0072 rad/s at N = 64 against
+        # √(n·eps)·w_max = 0.12 rad/s, where a fixed 1e-5·w_1 = 0.0058 rad/s had been the bound).
+        assert np.all(w[:2] < np.sqrt(w.size * np.finfo(float).eps) * w[-1])
         errs.append(w[2:5] / ref - 1)
     errs = np.array(errs)
     # Lumped masses misplace inertia by O(h²) (the static field is exact), so expect order 2. The

@@ -295,11 +295,11 @@ def _hopf_doc(system, settings, envelope: bool, threshold=None) -> dict:
             "speed_rpm": om_eval / RPM,
             "journal_amplitude_m": _amplitudes(r.journal_amplitude(om_eval)),
         },
+        "_hopf_result": r,  # for --envelope and --verdict; the caller pops it
     }
     if envelope:
         import numpy as np
 
-        doc["_hopf_result"] = r
         ends = (1.0, 1.1) if sup else (0.9, 1.0)
         oms = (
             om_th * np.linspace(*ends, ENVELOPE_POINTS + 1)[1:]

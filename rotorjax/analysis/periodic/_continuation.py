@@ -18,7 +18,7 @@ from ._harmonic_balance import (
     harmonic_balance,
     hb_config,
 )
-from ._hb_continuation import continue_cycles_hb
+from ._hb_continuation import continue_cycles_hb, pinned_start
 from ._orbit import (
     COLLAPSED,
     CONVERGED,
@@ -355,9 +355,13 @@ def _continue_hb(system, problem, guess1, guess2, om1, om2, lo, hi, omega_th, ho
         floquet="hill",
         truncation_tol=np.inf,
     )
-    o1 = harmonic_balance(system, om1, guess1, **kw)
-    o2 = harmonic_balance(system, om2, o1 if guess2 is None else guess2, **kw)
     hb = hb_config(H, opts["n_time"], DEFAULT_NEWTON_TOL, kw["max_newton"])
+    if guess2 is None:  # from an orbit: solve it by harmonic balance, then the next speed
+        o1 = harmonic_balance(system, om1, guess1, **kw)
+        o2 = harmonic_balance(system, om2, o1, **kw)
+    else:  # from the Hopf point's prediction: amplitude-pinned first cycles
+        o1 = pinned_start(problem, guess1, om1, hb)
+        o2 = pinned_start(problem, guess2, om2, hb)
     return continue_cycles_hb(
         problem,
         o1,

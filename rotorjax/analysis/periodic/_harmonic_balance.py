@@ -222,9 +222,17 @@ def hb_solve(problem, omega, C0, w0, C_ref, omega_ref, cfg: HBConfig):
     )
     y = sol.value
     res = jnp.max(jnp.abs(G(y, None)))
-    ok = (sol.result == optx.RESULTS.successful) & jnp.all(jnp.isfinite(y))
+    ok = _converged(sol, y, res, cfg)
     C, w = _unpack(y, H, n)
     return C, w, ok, res, sol.stats["num_steps"]
+
+
+def _converged(sol, y, res, cfg):
+    """Newton's own criterion (step and residual), or the balance met to `newton_tol`: an
+    ill-conditioned Jacobian (cond ~ 1e6 near a fold) lets the steps dither at ~1e-10 after the
+    residual has reached round-off, and the equations, not the step, define the orbit."""
+    met = sol.result == optx.RESULTS.successful
+    return (met | (res <= cfg.newton_tol)) & jnp.all(jnp.isfinite(y))
 
 
 # ------------------------------------------------------------------------------------------------

@@ -20,13 +20,14 @@ import optimistix as optx
 from ._events import _branch, _stationary
 from ._harmonic_balance import (
     HBConfig,
+    _coefficients_from_guess,
+    _converged,
     _phase,
     _unpack,
-    harmonic_balance,
     hb_equations,
     orbit_from_coefficients,
 )
-from ._orbit import COLLAPSED, CONVERGED, STATUS_MESSAGES
+from ._orbit import COLLAPSED, CONVERGED, STATUS_MESSAGES, PeriodicOrbitError
 from ._steps import STEP_CONTROL, StepControl
 
 
@@ -53,7 +54,7 @@ def hb_arclength(problem, Z_pred, tangent, C_prev, ref, cfg: HBConfig):
     )
     z = sol.value
     res = jnp.max(jnp.abs(G(z, None)))
-    ok = (sol.result == optx.RESULTS.successful) & jnp.all(jnp.isfinite(z))
+    ok = _converged(sol, z, res, cfg)
     return z, ok, res, sol.stats["num_steps"]
 
 
@@ -238,8 +239,31 @@ def _refine_fold_hb(s, Zs, orbits, k, problem, ref, hb, finish, stats, iteration
     return float(w), float(np.polyval(pa, s_star - s0))
 
 
-def first_orbits_hb(system, start_guess, om1, om2, kw):
-    """The first two cycles of a branch by harmonic balance (Hill multipliers)."""
-    o1 = harmonic_balance(system, om1, start_guess, floquet="hill", **kw)
-    o2 = harmonic_balance(system, om2, o1, floquet="hill", **kw)
-    return o1, o2
+def pinned_start(problem, guess, omega, hb: HBConfig):
+    """A first cycle of the branch from a guess near the Hopf point, with its amplitude pinned
+    instead of its speed: the corrector of `hb_arclength` with the tangent along the guess's
+    oscillating coefficients, so Ω is free and the projection of the cycle on the guess's shape
+    is held. A fixed-Ω solve from a small normal-form guess can collapse onto the equilibrium
+    (the zero-amplitude solution satisfies the balance too); this one cannot."""
+    C0, w0 = _coefficients_from_guess(problem, guess, omega, hb.n_harmonics)
+    scale = 0.1 * abs(omega) if problem.system is not None else 1.0
+    ref = (jnp.asarray(omega), jnp.asarray(w0), jnp.asarray(scale))
+    Z = np.concatenate([C0.reshape(-1), [1.0, 0.0]])
+    t = np.concatenate([np.concatenate([np.zeros_like(C0[:1]), C0[1:]]).reshape(-1), [0.0, 0.0]])
+    t = t / np.linalg.norm(t)
+    z, ok, res, steps = hb_arclength(
+        problem, jnp.asarray(Z), jnp.asarray(t), jnp.asarray(C0), ref, hb
+    )
+    z = np.asarray(z)
+    C, w = _unpack(jnp.asarray(z), hb.n_harmonics, problem.n)
+    om = float(omega) + float(z[-1]) * scale
+    o = orbit_from_coefficients(
+        problem, om, C, float(w), float(w0), ok, res, steps, hb, "hill", None, {}
+    )
+    if not o.converged:
+        raise PeriodicOrbitError(
+            f"continue_cycles: the first cycle near Ω = {float(omega):.6g} (amplitude pinned to "
+            f"the normal form's): {STATUS_MESSAGES[o.status]} (Newton steps {int(steps)}, "
+            f"residual {o.residual:.3g}, n_harmonics {hb.n_harmonics})"
+        )
+    return o
