@@ -615,7 +615,14 @@ def format_report(doc: dict) -> str:
                 lines.append(f"    {p['speed_rpm']:>10.6g} rpm: {amp} µm")
             if "verdict" in h:
                 v = h["verdict"]
-                lines += ["", f"Nonlinear verdict: {v['outcome']}", f"  {v['message']}"]
+                lines += ["", f"Nonlinear verdict: {v['outcome']}"]
+                for key, name in (("fold", "Ω_fold"), ("jump", "Ω_jump"), ("limit", "Ω_limit")):
+                    rpm = v[f"speed_{key}_rpm"]
+                    if rpm is not None:
+                        lines.append(
+                            f"  {name} = {rpm:.6g} rpm ({rpm / h['speed_th_rpm']:.4f} Ω_th)"
+                        )
+                lines.append(f"  {v['message']}")
                 for w in v["warnings"]:
                     lines.append(f"  warning: {w}")
             if "cycles" in h:
