@@ -10,7 +10,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ...system._base import AbstractSystem
-from ._events import CycleBranch, _branch, _stationary
+from ._events import CycleBranch, _branch, refine_fold
 from ._harmonic_balance import (
     DEFAULT_HARMONICS,
     DEFAULT_NEWTON_TOL,
@@ -323,7 +323,8 @@ def continue_cycles(
             ds = min(STEP_CONTROL.grow * ds, ds_max)
 
     def refine(s, k, stats):
-        return _refine_fold(s, Ys, orbits, k, problem, cfg, weights, ref, int(n_save), stats=stats)
+        correct = _shooting_corrector(problem, cfg, weights, ref, int(n_save), stats)
+        return refine_fold(s, Ys, orbits, k, wnorm, correct)
 
     return _branch(
         orbits,
@@ -379,73 +380,31 @@ def _continue_hb(system, problem, guess1, guess2, om1, om2, lo, hi, omega_th, ho
     )
 
 
-def _refine_fold(s, Ys, orbits, k, problem, cfg, weights, ref, n_save, stats, iterations=3):
-    """Locate the fold near point k: fit Ω(s) through the 4 points nearest the turn, correct a
-    new point at the fit's stationary arclength, and repeat, so the points close in on it."""
+def _shooting_corrector(problem, cfg, weights, ref, n_save, stats):
+    """The shooting arclength corrector for `refine_fold`: (y, orbit) or None."""
     T_ref, om_ref, omega_scale = (float(x) for x in ref)
     m, n = cfg.n_segments, problem.n
-    pts = [(s[j], Ys[j], orbits[j]) for j in range(max(0, k - 2), min(len(s), k + 3))]
-    is_max = orbits[k].omega >= orbits[k - 1].omega
 
-    def nearest4(p):
-        p = sorted(p, key=lambda x: x[0])
-        oo = np.array([x[2].omega for x in p])
-        j = int(np.argmax(oo) if is_max else np.argmin(oo))
-        near = sorted(sorted(range(len(p)), key=lambda i: abs(p[i][0] - p[j][0]))[:4])
-        return [p[i] for i in near], p[j][0]
-
-    for _ in range(iterations):
-        sub, s0 = nearest4(pts)
-        ss = np.array([x[0] for x in sub])
-        s_star, _ = _stationary(ss, np.array([x[2].omega for x in sub]), s0)
-        if s_star is None:
-            break
-        i0 = int(np.argmin(np.abs(ss - s_star)))
-        i1 = i0 + 1 if i0 + 1 < len(sub) else i0 - 1
-        a, b = sub[min(i0, i1)], sub[max(i0, i1)]
-        t = (b[1] - a[1]) / (b[0] - a[0])
-        t = t / np.sqrt(np.sum(weights * t * t))
-        base = sub[i0]
-        step = s_star - base[0]
-        if abs(step) < 1e-6 * abs(ss[-1] - ss[0]):
-            break
+    def correct(y_pred, t, base):
         y, ok, res, steps = _solve_arclength(
             problem,
-            jnp.asarray(base[1] + step * t),
+            jnp.asarray(y_pred),
             jnp.asarray(t),
             jnp.asarray(weights),
-            jnp.asarray(base[2].segment_states),
-            jnp.asarray(base[2].omega),
+            jnp.asarray(base.segment_states),
+            jnp.asarray(base.omega),
             tuple(jnp.asarray(x) for x in ref),
             cfg,
         )
         stats["newton_steps"] += int(steps)
         stats["flow_evaluations"] += 2 * int(steps) * m + m
         if not bool(ok):
-            break
+            return None
         y = np.asarray(y)
+        U = jnp.asarray(y[:-2].reshape(m, n))
         o = _finish(
-            problem,
-            om_ref + y[-1] * omega_scale,
-            jnp.asarray(y[:-2].reshape(m, n)),
-            y[-2] * T_ref,
-            ok,
-            res,
-            steps,
-            cfg,
-            n_save,
-            0,
+            problem, om_ref + y[-1] * omega_scale, U, y[-2] * T_ref, ok, res, steps, cfg, n_save, 0
         )
-        if o.status != CONVERGED:
-            break
-        pts.append((s_star, y, o))
-    sub, s0 = nearest4(pts)
-    ss = np.array([x[0] for x in sub])
-    oo = np.array([x[2].omega for x in sub])
-    aa = np.array([x[2].amplitude for x in sub])
-    s_star, w = _stationary(ss, oo, s0)
-    if s_star is None:
-        j = int(np.argmax(oo) if is_max else np.argmin(oo))
-        return float(oo[j]), float(aa[j])
-    pa = np.polyfit(ss - s0, aa, len(ss) - 1)
-    return float(w), float(np.polyval(pa, s_star - s0))
+        return None if o.status != CONVERGED else (y, o)
+
+    return correct

@@ -90,6 +90,55 @@ def _counts(mult) -> tuple[int, int, int]:
     return pos, neg, cpx
 
 
+def refine_fold(s, Ys, orbits, k, norm, correct, iterations=3):
+    """Locate the fold near point k: fit Ω(s) through the 4 points nearest the turn, correct a
+    new point at the fit's stationary arclength, and repeat, so the points close in on it.
+
+    `norm(v)`: the continuation's norm of the unknowns; `correct(y_pred, tangent, base_orbit)`:
+    the method's arclength corrector, returning `(y, orbit)` for a converged cycle or None.
+    **Returns** `(Ω_fold, amplitude_fold)`."""
+    pts = [(s[j], Ys[j], orbits[j]) for j in range(max(0, k - 2), min(len(s), k + 3))]
+    is_max = orbits[k].omega >= orbits[k - 1].omega
+
+    def nearest4(p):
+        p = sorted(p, key=lambda x: x[0])
+        oo = np.array([x[2].omega for x in p])
+        j = int(np.argmax(oo) if is_max else np.argmin(oo))
+        near = sorted(sorted(range(len(p)), key=lambda i: abs(p[i][0] - p[j][0]))[:4])
+        return [p[i] for i in near], p[j][0]
+
+    for _ in range(iterations):
+        sub, s0 = nearest4(pts)
+        ss = np.array([x[0] for x in sub])
+        s_star, _ = _stationary(ss, np.array([x[2].omega for x in sub]), s0)
+        if s_star is None:
+            break
+        i0 = int(np.argmin(np.abs(ss - s_star)))
+        i1 = i0 + 1 if i0 + 1 < len(sub) else i0 - 1
+        a, b = sub[min(i0, i1)], sub[max(i0, i1)]
+        t = (b[1] - a[1]) / (b[0] - a[0])
+        t = t / norm(t)
+        base = sub[i0]
+        step = s_star - base[0]
+        # the fit's turn coincides with a point already on the branch: nothing left to refine
+        if abs(step) < 1e-6 * abs(ss[-1] - ss[0]):
+            break
+        out = correct(base[1] + step * t, t, base[2])
+        if out is None:
+            break
+        pts.append((s_star, *out))
+    sub, s0 = nearest4(pts)
+    ss = np.array([x[0] for x in sub])
+    oo = np.array([x[2].omega for x in sub])
+    aa = np.array([x[2].amplitude for x in sub])
+    s_star, w = _stationary(ss, oo, s0)
+    if s_star is None:
+        j = int(np.argmax(oo) if is_max else np.argmin(oo))
+        return float(oo[j]), float(aa[j])
+    pa = np.polyfit(ss - s0, aa, len(ss) - 1)
+    return float(w), float(np.polyval(pa, s_star - s0))
+
+
 def _stationary(ss, oo, s0):
     """The stationary point of the interpolating polynomial of Ω(s) nearest s0 inside the
     points' span: (s*, Ω(s*)), or (None, None)."""

@@ -58,17 +58,13 @@ import optimistix as optx
 from ...system._base import AbstractSystem
 from ._orbit import (
     COLLAPSE_AMPLITUDE,
-    COLLAPSED,
-    CONVERGED,
-    FLOW_FAILED,
-    NOT_CONVERGED,
     STATUS_MESSAGES,
-    WALL,
     PeriodicOrbit,
     PeriodicOrbitError,
     VectorField,
     _problem,
     _semi_amplitude,
+    orbit_status,
 )
 from ._shooting import _analyse, _config
 
@@ -288,11 +284,6 @@ def hill_exponents(A, H: int, n: int, whirl):
 # the public solve
 
 
-class _Guess(eqx.Module):
-    C: jax.Array
-    w: jax.Array  # ω [rad/s]
-
-
 def _fit_trajectory(ts, qs, scale, H):
     """Fourier coefficients of one sampled period (ts uniform over [0, T)), and ω = 2π/T."""
     ts = np.asarray(ts, float)
@@ -426,7 +417,7 @@ def orbit_from_coefficients(
             truncation_error(problem, C, jnp.asarray(w), om, jnp.asarray(omega_ref), hb.n_time)
         )
         if floquet == "monodromy":
-            u0 = synthesise(C, hb.n_time)[:1]
+            u0 = qs[:1] / problem.scale  # the orbit at τ = 0 (scaled)
             M, *_ = _analyse(problem, u0, jnp.asarray(T), om, flow_cfg, 2)
             M = np.asarray(M)
             s = np.asarray(problem.scale)
@@ -437,16 +428,7 @@ def orbit_from_coefficients(
             mult = _hill_multipliers(
                 problem, C, jnp.asarray(w), om, jnp.asarray(omega_ref), hb.n_time
             )
-    if not bool(ok):
-        status = FLOW_FAILED if not np.isfinite(float(res)) else NOT_CONVERGED
-    elif not finite:
-        status = FLOW_FAILED
-    elif size < COLLAPSE_AMPLITUDE:
-        status = COLLAPSED
-    elif max_rub >= 1.0:
-        status = WALL
-    else:
-        status = CONVERGED
+    status = orbit_status(ok, res, finite, size, max_rub)
     return PeriodicOrbit(
         omega=float(omega),
         period=float(T),
@@ -460,7 +442,7 @@ def orbit_from_coefficients(
         residual=float(res),
         status=int(status),
         stats=dict(stats, newton_steps=int(steps), n_harmonics=hb.n_harmonics, n_time=hb.n_time),
-        segment_states=(synthesise(C, hb.n_time)[:1]),
+        segment_states=qs[:1] / problem.scale,
         method="harmonic_balance",
         harmonics=C,
         truncation_error=err,

@@ -17,7 +17,7 @@ import jax.numpy as jnp
 import numpy as np
 import optimistix as optx
 
-from ._events import _branch, _stationary
+from ._events import _branch, refine_fold
 from ._harmonic_balance import (
     HBConfig,
     _coefficients_from_guess,
@@ -178,65 +178,20 @@ def continue_cycles_hb(
         )
 
     def refine(s, k, stats):
-        return _refine_fold_hb(s, Zs, orbits, k, problem, ref, hb, finish, stats)
+        def correct(z_pred, t, base):
+            z, ok, res, steps = hb_arclength(
+                problem, jnp.asarray(z_pred), jnp.asarray(t), jnp.asarray(base.harmonics), ref, hb
+            )
+            stats["newton_steps"] += int(steps)
+            if not bool(ok):
+                return None
+            z = np.asarray(z)
+            o = finish(z, ok, res, steps)
+            return None if o.status != CONVERGED else (z, o)
+
+        return refine_fold(s, Zs, orbits, k, np.linalg.norm, correct)
 
     return _branch(orbits, Zs, None, omega_th, hopf_result, stop, wall, refine, stats)
-
-
-def _refine_fold_hb(s, Zs, orbits, k, problem, ref, hb, finish, stats, iterations=3):
-    """Locate the fold near point k: fit Ω(s) through the 4 points nearest the turn, correct a
-    new point at the fit's stationary arclength, and repeat (as the shooting continuation)."""
-    pts = [(s[j], Zs[j], orbits[j]) for j in range(max(0, k - 2), min(len(s), k + 3))]
-    is_max = orbits[k].omega >= orbits[k - 1].omega
-
-    def nearest4(p):
-        p = sorted(p, key=lambda x: x[0])
-        oo = np.array([x[2].omega for x in p])
-        j = int(np.argmax(oo) if is_max else np.argmin(oo))
-        near = sorted(sorted(range(len(p)), key=lambda i: abs(p[i][0] - p[j][0]))[:4])
-        return [p[i] for i in near], p[j][0]
-
-    for _ in range(iterations):
-        sub, s0 = nearest4(pts)
-        ss = np.array([x[0] for x in sub])
-        s_star, _ = _stationary(ss, np.array([x[2].omega for x in sub]), s0)
-        if s_star is None:
-            break
-        i0 = int(np.argmin(np.abs(ss - s_star)))
-        i1 = i0 + 1 if i0 + 1 < len(sub) else i0 - 1
-        a, b = sub[min(i0, i1)], sub[max(i0, i1)]
-        t = (b[1] - a[1]) / (b[0] - a[0])
-        t = t / np.linalg.norm(t)
-        base = sub[i0]
-        step = s_star - base[0]
-        if abs(step) < 1e-6 * abs(ss[-1] - ss[0]):
-            break
-        z, ok, res, steps = hb_arclength(
-            problem,
-            jnp.asarray(base[1] + step * t),
-            jnp.asarray(t),
-            jnp.asarray(base[2].harmonics),
-            ref,
-            hb,
-        )
-        stats["newton_steps"] += int(steps)
-        if not bool(ok):
-            break
-        z = np.asarray(z)
-        o = finish(z, ok, res, steps)
-        if o.status != CONVERGED:
-            break
-        pts.append((s_star, z, o))
-    sub, s0 = nearest4(pts)
-    ss = np.array([x[0] for x in sub])
-    oo = np.array([x[2].omega for x in sub])
-    aa = np.array([x[2].amplitude for x in sub])
-    s_star, w = _stationary(ss, oo, s0)
-    if s_star is None:
-        j = int(np.argmax(oo) if is_max else np.argmin(oo))
-        return float(oo[j]), float(aa[j])
-    pa = np.polyfit(ss - s0, aa, len(ss) - 1)
-    return float(w), float(np.polyval(pa, s_star - s0))
 
 
 def pinned_start(problem, guess, omega, hb: HBConfig):

@@ -45,6 +45,21 @@ DEFAULT_N_SAVE = 256
 COLLAPSE_AMPLITUDE = 1e-6  # orbit size [scaled units] below which it is an equilibrium
 
 
+def orbit_status(ok, res, finite, size, max_rub) -> int:
+    """The status of a solved orbit (shooting or harmonic balance): the solver's verdict `ok` and
+    residual `res`, whether the sampled orbit is finite, its size (largest peak-to-peak, scaled
+    units) and its largest film-based eccentricity ratio."""
+    if not bool(ok):
+        return FLOW_FAILED if not np.isfinite(float(res)) else NOT_CONVERGED
+    if not finite:
+        return FLOW_FAILED
+    if size < COLLAPSE_AMPLITUDE:
+        return COLLAPSED
+    if max_rub >= 1.0:
+        return WALL
+    return CONVERGED
+
+
 class PeriodicOrbitError(RuntimeError):
     """`periodic_orbit(..., throw=True)` found no periodic orbit (the message says why)."""
 

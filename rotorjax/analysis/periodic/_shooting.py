@@ -44,19 +44,14 @@ import optimistix as optx
 
 from ...system._base import AbstractSystem
 from ._orbit import (
-    COLLAPSE_AMPLITUDE,
-    COLLAPSED,
-    CONVERGED,
     DEFAULT_N_SAVE,
     DEFAULT_RTOL,
-    FLOW_FAILED,
-    NOT_CONVERGED,
-    WALL,
     PeriodicOrbit,
     PeriodicOrbitError,
     VectorField,
     _problem,
     _semi_amplitude,
+    orbit_status,
 )
 
 
@@ -263,16 +258,7 @@ def _finish(problem, omega, U, T, ok, res, steps, cfg, n_save, flows):
     amp = _semi_amplitude(signal) if finite else float("nan")
     max_rub = float(np.max(np.asarray(rub))) if finite else float("nan")
     size = float(np.max(np.ptp(np.asarray(qs) / s, axis=0))) if finite else 0.0
-    if not bool(ok):
-        status = FLOW_FAILED if not np.isfinite(float(res)) else NOT_CONVERGED
-    elif not finite:
-        status = FLOW_FAILED
-    elif size < COLLAPSE_AMPLITUDE:
-        status = COLLAPSED
-    elif max_rub >= 1.0:
-        status = WALL
-    else:
-        status = CONVERGED
+    status = orbit_status(ok, res, finite, size, max_rub)
     return PeriodicOrbit(
         omega=float(omega),
         period=float(T),
