@@ -17,6 +17,7 @@ import warnings
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from _transients import assert_unstable_cycle_separates
 
 from rotorjax.analysis import (
     PeriodicOrbitError,
@@ -191,21 +192,7 @@ def test_subcritical_cycle_against_transients(short_hopf):
     o = harmonic_balance(h.system, omega, b.orbits[k], n_harmonics=16)
     assert not o.stable
     q_eq = equilibrium(h.system, omega).q
-    jx = h.system.index.journal(0)[0]
-    n_per = 40
-    for factor in (0.9, 1.1):
-        q0 = q_eq + factor * (o.state - q_eq)
-        ts = np.linspace(0, n_per * o.period, 40 * n_per)
-        r = simulate(h.system, omega, q0, float(ts[-1]), saveat=ts, rtol=1e-8, rub_limit=0.9)
-        x = np.asarray(r.qs[:, jx]) - float(q_eq[jx])
-        tt, xx = np.asarray(r.ts)[np.asarray(r.valid)], x[np.asarray(r.valid)]
-        first = np.max(np.abs(xx[tt < 2 * o.period]))
-        last = np.max(np.abs(xx[tt > tt[-1] - 2 * o.period]))
-        print(f"  {factor}×: first {first:.3e} m, last {last:.3e} m, {r.message}")
-        if factor < 1:
-            assert last < 0.7 * first
-        else:
-            assert last > 1.3 * first or r.event == "rub"
+    assert_unstable_cycle_separates(h.system, omega, o, q_eq)
 
 
 def _settled(system, omega, q0, duration, n_save, period):
