@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import abc
+import functools
 
 import equinox as eqx
 import jax
@@ -54,6 +55,14 @@ class PressureField(eqx.Module):
     @property
     def cavitated(self):
         return jnp.maximum(self.p, 0.0)
+
+
+_SOLVERS = {
+    "separable": solve_separable,
+    # The same separable solve on jaxlib's tridiagonal kernel: the reference for the pure-JAX one.
+    "separable_library": functools.partial(solve_separable, kernel="library"),
+    "reference": solve_reference,
+}
 
 
 def _static_angles(name, value):
@@ -175,7 +184,9 @@ class AbstractReynoldsBearing(AbstractBearing):
         n_axial = self.grid[0]
         k2 = (2.0 * self.radius / self.length) ** 2
         periodic = self.periodic
-        solve = {"separable": solve_separable, "reference": solve_reference}[solver]
+        if solver not in _SOLVERS:
+            raise ValueError(f"solver = {solver!r} is invalid: must be one of {sorted(_SOLVERS)}")
+        solve = _SOLVERS[solver]
         theta, dtheta, cos_n, sin_n, cos_m, sin_m = self._pad_tables()
 
         def one_pad(dth, cx, cy, cp, cos_n, sin_n, cos_m, sin_m):
@@ -207,7 +218,9 @@ class AbstractReynoldsBearing(AbstractBearing):
         )
 
     def force(self, x, y, vx, vy, omega, *, solver="separable"):
-        """See `AbstractBearing.force`. `solver="reference"` uses the dense 2-D solve (for tests)."""
+        """See `AbstractBearing.force`. For tests and benchmarks: `solver="reference"` uses the dense
+        2-D solve, and `solver="separable_library"` the separable solve on
+        `jax.lax.linalg.tridiagonal_solve` instead of the pure-JAX Thomas kernel."""
         _, _, hmin, p, (dth, cos, sin) = self._pad_solution(x, y, vx, vy, omega, solver, half=True)
         ix, iy = positive_part_integral(p, dth[:, None], (cos[:, None, :], sin[:, None, :]))
         n_axial = self.grid[0]

@@ -25,7 +25,13 @@ import functools
 import jax.numpy as jnp
 import lineax as lx
 import numpy as np
-from jax.lax.linalg import tridiagonal_solve
+
+from ._tridiagonal import (
+    cyclic_tridiagonal_solve,
+    library_cyclic_tridiagonal_solve,
+    library_tridiagonal_solve,
+    tridiagonal_solve,
+)
 
 
 @functools.cache
@@ -57,26 +63,10 @@ def axial_second_difference(n_axial: int):
     return D
 
 
-def _cyclic_tridiagonal_solve(dl, d, du, b):
-    """Solve a cyclic tridiagonal system (Sherman–Morrison around `tridiagonal_solve`).
-
-    `dl[..., 0]` is the corner A[0, m−1] and `du[..., m−1]` the corner A[m−1, 0]; `b` has shape
-    `(..., m)`.
-    """
-    beta = dl[..., 0]
-    alpha = du[..., -1]
-    gamma = -d[..., 0]
-    dd = d.at[..., 0].add(-gamma)
-    dd = dd.at[..., -1].add(-alpha * beta / gamma)
-    dl0 = dl.at[..., 0].set(0.0)
-    du0 = du.at[..., -1].set(0.0)
-    u = jnp.zeros_like(b).at[..., 0].set(gamma).at[..., -1].set(alpha)
-    rhs = jnp.stack([b, u], axis=-1)
-    sol = tridiagonal_solve(dl0, dd, du0, rhs)
-    x, z = sol[..., 0], sol[..., 1]
-    num = x[..., 0] + beta * x[..., -1] / gamma
-    den = 1.0 + z[..., 0] + beta * z[..., -1] / gamma
-    return x - (num / den)[..., None] * z
+_KERNELS = {
+    "thomas": (tridiagonal_solve, cyclic_tridiagonal_solve),
+    "library": (library_tridiagonal_solve, library_cyclic_tridiagonal_solve),
+}
 
 
 def _theta_coefficients(h3_half, dtheta, periodic):
@@ -91,7 +81,9 @@ def _theta_coefficients(h3_half, dtheta, periodic):
     return left * inv, right * inv, -(left + right) * inv
 
 
-def solve_separable(h3_node, h3_half, rhs, dtheta, k2, n_axial, *, periodic, half=False):
+def solve_separable(
+    h3_node, h3_half, rhs, dtheta, k2, n_axial, *, periodic, half=False, kernel="thomas"
+):
     """Pressure p̂ on the pad grid by the separable solve.
 
     **Arguments:**
@@ -101,6 +93,8 @@ def solve_separable(h3_node, h3_half, rhs, dtheta, k2, n_axial, *, periodic, hal
     - `dtheta`: the θ step [rad]; `k2` = (2R/L)²; `n_axial`: axial intervals.
     - `periodic`: the ungrooved 360° film (cyclic in θ).
     - `half`: return only the axial lines i = 1 … ⌊N/2⌋ (the field is symmetric about x̄ = 0).
+    - `kernel`: `"thomas"` (production: the pure-JAX solves of `_tridiagonal.py`) or `"library"`
+      (`jax.lax.linalg.tridiagonal_solve`, the reference for tests and benchmarks).
 
     **Returns:** p̂ of shape `(n_axial − 1, n_theta + 1)` on interior axial lines (`half`:
     `(⌊N/2⌋, n_theta + 1)`), zero on pad edges (periodic: the last column repeats the first,
@@ -115,21 +109,13 @@ def solve_separable(h3_node, h3_half, rhs, dtheta, k2, n_axial, *, periodic, hal
         h3u, r = h3_node, rhs
     else:
         h3u, r = h3_node[1:-1], rhs[1:-1]
-    nk = lam.shape[0]
+    # One system per odd axial mode: the off-diagonals are the same for all of them.
     d = diag[None, :] + k2 * lam[:, None] * h3u[None, :]
-    dl = jnp.broadcast_to(sub, d.shape)
-    du = jnp.broadcast_to(sup, d.shape)
     b = c[:, None] * r[None, :]
-    if periodic:
-        modes = _cyclic_tridiagonal_solve(dl, d, du, b)
-    else:
-        # LAPACK's convention: dl[0] = du[m−1] = 0. Static masks (not scatters) fuse with the
-        # products that build the diagonals.
-        m = d.shape[-1]
-        dl = jnp.where(np.arange(m) == 0, 0.0, dl)
-        du = jnp.where(np.arange(m) == m - 1, 0.0, du)
-        modes = tridiagonal_solve(dl, d, du, b[..., None])[..., 0]
-    del nk
+    if kernel not in _KERNELS:
+        raise ValueError(f"kernel = {kernel!r} is invalid: must be one of {sorted(_KERNELS)}")
+    open_solve, cyclic_solve = _KERNELS[kernel]
+    modes = (cyclic_solve if periodic else open_solve)(sub[None, :], d, sup[None, :], b)
     if half:
         S = S[:, : n_axial // 2]
     p = S.T @ modes  # (lines, unknowns)
@@ -175,8 +161,6 @@ def solve_circumferential(h3_half, rhs, dtheta, *, periodic=False):
             "periodic=True: the 1-D periodic problem is singular (p̂ is fixed only up to a constant)"
         )
     sub, sup, diag = _theta_coefficients(h3_half, dtheta, False)
-    dl = sub.at[0].set(0.0)
-    du = sup.at[-1].set(0.0)
-    p = tridiagonal_solve(dl, diag, du, rhs[1:-1, None])[:, 0]
+    p = tridiagonal_solve(sub, diag, sup, rhs[1:-1])
     zero = jnp.zeros((1,), p.dtype)
     return jnp.concatenate([zero, p, zero])
