@@ -1,7 +1,13 @@
-"""XLA CPU settings that the CLI (and the test suite) apply before JAX starts its backend."""
+"""XLA CPU settings, applied only on request, before JAX starts its backend.
+
+`import rotorjax` applies none of them. `configure_cpu` is the public way for a user to set the
+fast-compile flags and the intra-op thread count of their own process; the CLI and the test suite
+configure their own processes with the functions below.
+"""
 
 from __future__ import annotations
 
+import operator
 import os
 
 SAFE_CPU_FLAGS = (
@@ -13,7 +19,11 @@ which they make rarer but do not remove. Library users can export them in `XLA_F
 themselves."""
 
 SAFE_CPU_ENV = {"NPROC": "1"}
-"""A one-thread intra-op pool for XLA's CPU client, which sizes that pool from `NPROC` when it is
+"""The Reynolds films do not need this: they use the pure-JAX kernel of
+`bearing/_tridiagonal.py`, which has no thread pool of its own. It guards code that calls
+`jax.lax.linalg.tridiagonal_solve` (the kernel's test reference, `solver="separable_library"`).
+
+A one-thread intra-op pool for XLA's CPU client, which sizes that pool from `NPROC` when it is
 set. This removes a deadlock in jaxlib 0.10's batched LAPACK tridiagonal solve (`lapack_dgtsv_ffi`,
 which `jax.lax.linalg.tridiagonal_solve` calls for every Reynolds film). When a solve's right-hand
 side has ≥ 40 000 elements and the pool has ≥ 2 threads, the kernel splits its batch into tasks
@@ -54,3 +64,36 @@ def apply_fast_compile_flags() -> None:
     """Append `FAST_COMPILE_FLAGS` to `XLA_FLAGS` unless either option is already set.
     Effective only before the first JAX computation creates the CPU backend."""
     _append(FAST_COMPILE_FLAGS)
+
+
+def configure_cpu(threads: int | None = None) -> None:
+    """Set XLA's CPU options for this process: the fast-compile flags and, optionally, the
+    number of intra-op threads.
+
+    Appends `FAST_COMPILE_FLAGS` (LLVM's expensive passes off: a Hopf analysis compiles ~3.5×
+    faster, and a single bearing force runs ~30% slower) to the `XLA_FLAGS` environment
+    variable, unless either option is already set there; with `threads`, sets `NPROC`, which
+    XLA's CPU client reads to size its intra-op thread pool.
+
+    **Call it before the first JAX computation.** XLA reads these variables once, when JAX
+    creates its CPU backend (at the first computation, `jax.devices()` or array creation):
+    afterwards this function has no effect, and JAX offers no public way to tell whether that
+    has happened. Subprocesses inherit the variables. `import rotorjax` itself changes nothing.
+
+    **Arguments:**
+    - `threads`: threads of XLA's CPU intra-op pool, an integer ≥ 1; `None` leaves the pool at
+      XLA's default (one thread per core) or at a `NPROC` the user set.
+
+    **Returns:** None.
+
+    **Raises:** `ValueError` if `threads` is not an integer ≥ 1.
+    """
+    if threads is not None:
+        try:
+            n = operator.index(threads)
+        except TypeError:
+            n = None
+        if n is None or isinstance(threads, bool) or n < 1:
+            raise ValueError(f"threads = {threads!r} is invalid: must be None or an integer >= 1")
+        os.environ["NPROC"] = str(n)
+    apply_fast_compile_flags()

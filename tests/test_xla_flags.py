@@ -1,68 +1,105 @@
-"""`import rotorjax` sets jaxlib's deadlock-avoiding CPU flags and environment, and leaves a
-user's own alone."""
+"""`import rotorjax` leaves the process alone (no environment variable, no XLA flag, no jax
+config); `rotorjax.configure_cpu` sets the fast-compile flags and the intra-op thread count on
+request, and leaves a user's own settings alone."""
 
+import json
 import os
 import subprocess
 import sys
 
 import pytest
 
-from rotorjax._xla import SAFE_CPU_ENV, SAFE_CPU_FLAGS
+import rotorjax
+from rotorjax._xla import FAST_COMPILE_FLAGS
 
-PRINT_FLAGS = "import os, rotorjax; print(os.environ.get('XLA_FLAGS', ''))"
+# What the test process itself set (conftest.py) is not what a user's process has.
+CONFIGURED = ("XLA_FLAGS", "NPROC")
 
 
-def _run(script, name, value):
-    """stdout of `script` in a fresh interpreter whose environment variable `name` is `value`
-    (unset for None)."""
-    env = {k: v for k, v in os.environ.items() if k != name}
-    if value is not None:
-        env[name] = value
+def _run(script, **env_vars):
+    """stdout of `script` in a fresh interpreter, without the test process's XLA settings, plus
+    `env_vars` (a value of None leaves that variable unset)."""
+    env = {k: v for k, v in os.environ.items() if k not in CONFIGURED}
+    env.update({k: v for k, v in env_vars.items() if v is not None})
     out = subprocess.run(
         [sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True
     )
     return out.stdout.strip()
 
 
-def _flags_after_import(xla_flags):
-    return _run(PRINT_FLAGS, "XLA_FLAGS", xla_flags).split()
+# The environment and every jax config value, before and after `import rotorjax` (jax imported
+# first, so that its own import-time settings are in "before").
+SNAPSHOT = """
+import json, os, jax
+def snap():
+    return dict(env=dict(os.environ), config={k: repr(v) for k, v in jax.config.values.items()})
+before = snap()
+import rotorjax, rotorjax.bearing, rotorjax.analysis, rotorjax.presets
+print(json.dumps([before, snap()]))
+"""
 
 
-def test_import_sets_the_safe_cpu_flags():
-    assert _flags_after_import(None) == SAFE_CPU_FLAGS.split()
-    # other flags are kept, the safe ones appended
-    assert _flags_after_import("--xla_dump_to=/tmp/x") == [
-        "--xla_dump_to=/tmp/x",
-        *SAFE_CPU_FLAGS.split(),
-    ]
+@pytest.mark.parametrize("xla_flags", [None, "--xla_dump_to=/tmp/x"])
+def test_import_changes_nothing_in_the_process(xla_flags):
+    before, after = json.loads(_run(SNAPSHOT, XLA_FLAGS=xla_flags))
+    assert after["env"] == before["env"]
+    assert after["config"] == before["config"]
+    assert "NPROC" not in after["env"]
+    assert after["env"].get("XLA_FLAGS") == xla_flags
 
-
-def test_import_leaves_a_users_own_setting_alone():
-    own = "--xla_cpu_multi_thread_eigen=true"
-    assert _flags_after_import(own) == [own]
-
-
-PRINT_NPROC = "import os, rotorjax; print(os.environ.get('NPROC', '<unset>'))"
 
 # Counts the threads of XLA's CPU intra-op pool ("tf_XLAEigen", as gdb and /proc name them) once
 # the CPU client exists.
 COUNT_POOL_THREADS = """
-import os, rotorjax, jax.numpy as jnp
+import os, sys, rotorjax
+if len(sys.argv) > 1:
+    rotorjax.configure_cpu(threads=int(sys.argv[1]))
+import jax.numpy as jnp
 jnp.ones(3).block_until_ready()
 names = [open(f"/proc/self/task/{t}/comm").read().strip() for t in os.listdir("/proc/self/task")]
 print(sum(n == "tf_XLAEigen" for n in names))
 """
 
 
-def test_import_sets_a_one_thread_pool_unless_the_user_set_nproc():
-    assert SAFE_CPU_ENV == {"NPROC": "1"}
-    assert _run(PRINT_NPROC, "NPROC", None) == "1"
-    assert _run(PRINT_NPROC, "NPROC", "3") == "3"
-
-
 @pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="needs Linux /proc")
-def test_the_cpu_client_has_one_intra_op_thread():
-    """The deadlock needs ≥ 2 pool threads (jaxlib's gtsv fans its batch out only then), so check
-    the effect, not just the variable: one pool thread by default, and `NPROC` is what sizes it."""
-    assert _run(COUNT_POOL_THREADS, "NPROC", None) == "1"
-    assert _run(COUNT_POOL_THREADS, "NPROC", "2") == "2"
+def test_the_pool_is_xlas_default_unless_configured():
+    """The effect, not just the variable: after `import rotorjax` the pool has XLA's default
+    size (as without rotorjax); `configure_cpu(threads=n)` before JAX starts makes it n."""
+    default = _run(COUNT_POOL_THREADS.replace("import os, sys, rotorjax", "import os, sys"))
+    assert _run(COUNT_POOL_THREADS) == default
+    for n in (1, 3):
+        script = f"import sys; sys.argv.append('{n}')\n" + COUNT_POOL_THREADS
+        assert _run(script) == str(n)
+
+
+PRINT_AFTER_CONFIGURE = """
+import json, os, rotorjax
+rotorjax.configure_cpu({arg})
+print(json.dumps([os.environ.get("XLA_FLAGS", ""), os.environ.get("NPROC")]))
+"""
+
+
+def test_configure_cpu_sets_the_fast_compile_flags_and_threads():
+    flags, nproc = json.loads(_run(PRINT_AFTER_CONFIGURE.format(arg="")))
+    assert flags.split() == FAST_COMPILE_FLAGS.split()
+    assert nproc is None
+    # other flags are kept, the fast ones appended; the thread count is set
+    flags, nproc = json.loads(
+        _run(PRINT_AFTER_CONFIGURE.format(arg="threads=2"), XLA_FLAGS="--xla_dump_to=/tmp/x")
+    )
+    assert flags.split() == ["--xla_dump_to=/tmp/x", *FAST_COMPILE_FLAGS.split()]
+    assert nproc == "2"
+
+
+def test_configure_cpu_leaves_a_users_own_setting_alone():
+    own = "--xla_backend_optimization_level=3"
+    flags, _ = json.loads(_run(PRINT_AFTER_CONFIGURE.format(arg=""), XLA_FLAGS=own))
+    assert flags == own
+
+
+@pytest.mark.parametrize("bad", [0, -2, 1.5, "4", True])
+def test_configure_cpu_rejects_a_bad_thread_count(bad):
+    nproc = os.environ.get("NPROC")
+    with pytest.raises(ValueError, match="threads = .* is invalid"):
+        rotorjax.configure_cpu(threads=bad)
+    assert os.environ.get("NPROC") == nproc
