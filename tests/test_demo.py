@@ -15,6 +15,8 @@ FILES = (
     "whirl_ratio.png",
     "supercritical.png",
     "subcritical.png",
+    "supercritical_branch.png",
+    "subcritical_branch.png",
     "sweep.csv",
     "summary.json",
 )
@@ -39,7 +41,7 @@ def test_demo_quick_writes_every_promised_file(tmp_path):
         path = out / name
         assert str(path) in printed, f"{name} is not announced"
         assert path.stat().st_size > 0, f"{name} is empty"
-    for name in FILES[:4]:
+    for name in FILES[:6]:
         img = matplotlib.image.imread(out / name)
         assert img.ndim == 3 and img.shape[0] > 200 and img.shape[1] > 200
         assert np.ptp(img[..., :3]) > 0.5  # not a blank canvas
@@ -65,3 +67,24 @@ def test_demo_quick_writes_every_promised_file(tmp_path):
     )
     assert grew, outside
     assert "K̄ = 1" in printed and "supercritical" in printed and "subcritical" in printed
+    # The global verdicts (the branch of cycles by harmonic balance), checked by the transients.
+    sup, sub = cases["supercritical"], cases["subcritical"]
+    assert sup["verdict"]["outcome"] == "hard" and sup["verdict"]["omega_jump_over_omega_th"] > 1
+    assert sub["verdict"]["outcome"] == "subcritical"
+    assert 0.5 < sub["verdict"]["omega_fold_over_omega_th"] < 1
+    settle = [r for r in sup["runs"] if r["kind"] == "settle"]
+    jump = [r for r in sup["runs"] if r["kind"] == "jump"]
+    assert [r["start_factor"] for r in settle] == [0.9, 1.1] and len(jump) == 1
+    assert sup["hb_stable"] and not sub["hb_stable"]
+    for r in settle:
+        # Both starts close in on the stable cycle at the rate of its Floquet multipliers: the
+        # offset left after t is e^(−t/τ); ±0.15 covers reading the amplitude off the last six
+        # periods of a transient that has not settled.
+        assert r["ended_by"] == "t_end"
+        assert 0 < r["offset_left"] < 1
+        assert abs(r["offset_left"] - r["offset_left_floquet"]) < 0.15, r
+    # Just above Ω_jump the start on the fold's cycle leaves the small cycles.
+    j = jump[0]
+    assert j["speed_over_omega_th"] > sup["verdict"]["omega_jump_over_omega_th"]
+    assert j["ended_by"] == "rub" or j["final_amplitude_c"] > 2 * j["start_amplitude_c"], j
+    assert "hard" in printed and "Ω_fold" in printed and "Ω_jump" in printed

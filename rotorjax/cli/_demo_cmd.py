@@ -3,10 +3,15 @@
 1. A Γ sweep at two shaft stiffnesses (K̄ = 1, the default model's, and K̄ = 5): Ω̄_th, the
    bifurcation type and the whirl ratio at every point (`rotorjax.analysis.sweep`, one compiled
    `vmap`).
-2. Two cases from the paper's Sect. 3.1 (Figs. 7–8), taken from the same sweep: a supercritical
-   one (K̄ = 5, Γ = 0.1), simulated just above Ω_th from inside its predicted stable cycle, and a
-   subcritical one (the default model, K̄ = 1, Γ = 0.5), simulated just below Ω_th from inside and
-   from outside its predicted unstable cycle (the stability envelope).
+2. Two cases from the paper's Sect. 3.1 (Figs. 7–8), taken from the same sweep, each with its
+   global verdict (`rotorjax.analysis.nonlinear_verdict`: the branch of cycles by harmonic
+   balance) and transients that check it:
+   - the "supercritical" one (K̄ = 5, Γ = 0.1): two starts, at 0.9× and 1.1× the stable cycle,
+     on the stretch of the branch where that cycle attracts fastest; on a hard design, a start on
+     the fold's cycle just above Ω_jump, which jumps away;
+   - the subcritical one (the default model, K̄ = 1, Γ = 0.5): starts inside (0.7×) and outside
+     (1.4×) the unstable cycle of 0.15 c_b, below Ω_th; Ω_fold is the lowest speed of a large
+     whirl.
 3. A summary table; PNG, CSV and JSON files in the output folder.
 """
 
@@ -16,34 +21,61 @@ import json
 import math
 import sys
 import time
+import warnings
 from pathlib import Path
 
 from . import _model
 
-HELP = (
-    "the Jeffcott rotor on lemon-bore bearings: Γ sweep, Hopf types, predicted and simulated whirl"
-)
+HELP = "the Jeffcott rotor on lemon-bore bearings: Γ sweep, Hopf types, nonlinear verdicts, whirl"
 DESCRIPTION = """\
 Run the built-in Jeffcott rotor on lemon-bore bearings (M = 2000 kg, R = 0.1 m, c_b/R = 1.5e-3,
 L/D = 0.5, preload 0.5; see rotorjax.presets.jeffcott_from_groups) end to end:
-  - a Γ sweep at K̄ = 1 and K̄ = 5: threshold speed, bifurcation type, whirl ratio;
-  - a supercritical case (K̄ = 5, Γ = 0.1) just above its threshold, started inside its predicted
-    stable limit cycle (the orbit grows towards it; the full run gets closer than --quick);
-  - a subcritical case (K̄ = 1, Γ = 0.5, the default model) just below its threshold: a start
-    inside the predicted unstable cycle decays, a start outside it grows towards the shell.
+  - a Γ sweep at K̄ = 1 and K̄ = 5: threshold speed, bifurcation type (sign of l1), whirl ratio;
+  - two cases, each with its nonlinear verdict from the branch of limit cycles continued by
+    harmonic balance: benign (the stable cycle grows smoothly to 0.3 c_b), hard (it folds or
+    loses stability first, at Ω_jump, and the rotor jumps) or subcritical (unstable cycles below
+    Ω_th, folding at Ω_fold, the lowest speed at which a large whirl can exist);
+  - the supercritical case (K̄ = 5, Γ = 0.1; l1 < 0, yet its verdict is hard): simulated from
+    0.9x and 1.1x its harmonic-balance cycle where that cycle attracts fastest (both close in on
+    it, at the rate its Floquet multipliers predict), and, on a hard verdict, from the fold's
+    cycle just above Ω_jump (it leaves the small cycles: to a large cycle or the bearing wall);
+  - the subcritical case (K̄ = 1, Γ = 0.5, the default model) below Ω_th: a start inside its
+    unstable cycle decays, a start outside it grows.
 Writes to the output folder
-  stability.png       Ω̄_th vs Γ and vs S_o, subcritical stretches dashed (paper Fig. 6)
-  whirl_ratio.png     ω0/Ω_th vs Γ and vs S_o (paper Fig. 12)
-  supercritical.png   journal orbit and the predicted cycle (paper Fig. 7)
-  subcritical.png     the two journal orbits and the predicted unstable cycle (paper Fig. 8)
-  sweep.csv           the sweep table, one row per point
-  summary.json        the model, the two cases (predicted and simulated), the files
---quick uses an 8x32 Reynolds grid, fewer Γ points and shorter transients (under a minute on two
+  stability.png             Ω̄_th vs Γ and vs S_o, subcritical stretches dashed (paper Fig. 6)
+  whirl_ratio.png           ω0/Ω_th vs Γ and vs S_o (paper Fig. 12)
+  supercritical.png         its orbits with the normal-form and harmonic-balance cycles (Fig. 7),
+                            and the jump above Ω_jump
+  subcritical.png           the two orbits around the unstable cycle (paper Fig. 8)
+  supercritical_branch.png  amplitude vs speed: the branch of cycles, stable/unstable, the fold,
+  subcritical_branch.png    Ω_jump or Ω_fold, the normal form, the transients as arrows
+  sweep.csv                 the sweep table, one row per point
+  summary.json              the model, the two cases (verdict, cycles, transients), the files
+--quick uses an 8x32 Reynolds grid, fewer Γ points and shorter transients (about a minute on two
 cores, mostly JIT compilation); the full run uses 16x64 and takes a few minutes.
 """
 
-QUICK = {"grid": (8, 32), "n_gamma": 6, "sub_time": 1.5, "super_relax": 2.0, "max_time": 2.0}
-FULL = {"grid": (16, 64), "n_gamma": 16, "sub_time": 4.0, "super_relax": 4.0, "max_time": 6.0}
+QUICK = {
+    "grid": (8, 32),
+    "n_gamma": 6,
+    "max_points": 30,
+    "sub_time": 1.5,
+    "super_relax": 3.0,
+    "max_time": 3.0,
+    "jump_time": 4.0,
+}
+FULL = {
+    "grid": (16, 64),
+    "n_gamma": 16,
+    "max_points": 60,
+    "sub_time": 4.0,
+    "super_relax": 3.0,
+    "max_time": 8.0,
+    "jump_time": 6.0,
+}
+"""Per run: the sweep's grid and Γ points per K̄; the branch's largest number of cycles; the
+subcritical transients' length [s]; the supercritical settling run's length in relaxation times
+of its cycle (from the Floquet multipliers), capped at `max_time` [s]; the jump run's length [s]."""
 GAMMA_RANGE = (0.05, 5.0)
 STIFFNESSES = (1.0, 5.0)
 SUPER_CASE = {"gamma": 0.1, "stiffness_bar": 5.0}
@@ -52,7 +84,12 @@ SPEED_BAR_RANGE = (0.2, 20.0)
 """The threshold scan, in Ω̄ = Ω √(c_b/g)."""
 N_SCAN = 40
 CYCLE_FRACTION = 0.15
-"""Both cases are simulated where the predicted journal semi-amplitude is this fraction of c_b."""
+"""The subcritical case is simulated where its unstable cycle's journal semi-amplitude is this
+fraction of c_b."""
+JUMP_MARGIN = 0.5
+"""A hard design's jump is simulated at Ω_jump + JUMP_MARGIN·(Ω_jump − Ω_th)."""
+SUPER_STARTS = (0.9, 1.1)
+"""The supercritical starts, as multiples of the stable cycle (inside, outside): both close in."""
 SUB_STARTS = (0.7, 1.4)
 """The subcritical starts, as multiples of the predicted unstable cycle (inside, outside)."""
 N_SAVE = 1500
@@ -105,55 +142,256 @@ def _amplitude(xy, c):
     return float((np.max(x) - np.min(x)) / 2 / c)
 
 
-def _omega_for_fraction(h, fraction):
-    """Ω = (1 ± δ)Ω_th where the predicted journal semi-amplitude is `fraction`·c_b (∝ √δ)."""
-    c = float(h.system.bearings[0].clearance)
-    sign = 1.0 if bool(h.supercritical) else -1.0
-    a1 = float(h.journal_amplitude(h.omega_th * (1 + sign * 0.01))) / c
-    delta = 0.01 * (fraction / a1) ** 2
-    return float(h.omega_th * (1 + sign * delta)), delta
+def _journal_xy(result):
+    """Journal 0's (x, y) at the valid saved times, then at the run's end (an event's state)."""
+    import numpy as np
+
+    jx, jy = result.system.index.journal(0)[0], result.system.index.journal(0)[2]
+    ok = np.asarray(result.valid)
+    ts = np.append(np.asarray(result.ts)[ok], float(result.t_final))
+    qs = np.concatenate([np.asarray(result.qs)[ok], np.asarray(result.q_final)[None]])
+    return ts, qs[:, [jx, jy]]
 
 
-def _predicted_cycle(h, omega, n=200):
+def _relaxation_time(orbit):
+    """T / −ln ρ [s]: the time in which a stable cycle's slowest disturbance decays by e (ρ its
+    largest non-trivial Floquet multiplier's modulus)."""
+    rho = float(orbit.spectral_radius)
+    return float(orbit.period) / -math.log(rho) if 0 < rho < 1 else math.inf
+
+
+def _nearest_orbit(branch, omega, indices):
+    """The branch orbit among `indices` whose speed is nearest `omega` (the guess for a solve)."""
+    indices = list(indices)
+    k = min(indices, key=lambda j: abs(float(branch.omega[j]) - omega))
+    return branch.orbits[k]
+
+
+def _cycle_xy(system, orbit):
+    """Journal 0's (x, y) over one period of a `PeriodicOrbit`, closed."""
+    import numpy as np
+
+    jx, jy = system.index.journal(0)[0], system.index.journal(0)[2]
+    qs = np.asarray(orbit.orbit)[:, [jx, jy]]
+    return np.concatenate([qs, qs[:1]])
+
+
+def _normal_form_xy(h, omega, n=200):
+    """Journal 0's (x, y) over one period of the normal form's cycle at Ω (Eqs. 40–42)."""
     import numpy as np
 
     T = float(h.period(omega))
-    ts = np.linspace(0.0, T, n)
-    qs = np.asarray(h.state(omega, ts))
+    qs = np.asarray(h.state(omega, np.linspace(0.0, T, n)))
     jx, jy = h.system.index.journal(0)[0], h.system.index.journal(0)[2]
     return qs[:, [jx, jy]]
 
 
-def _journal_xy(result):
+def _start_inside(orbit, factor):
+    """A state `factor` × the cycle's offset from its mean (the centre of the orbit)."""
     import numpy as np
 
-    idx = result.system.index.journal(0)
-    ok = np.asarray(result.valid)
-    qs = np.asarray(result.qs)[ok]
-    return np.asarray(result.ts)[ok], qs[:, [idx[0], idx[2]]]
+    centre = np.asarray(orbit.orbit).mean(axis=0)
+    return centre + factor * (np.asarray(orbit.state) - centre)
 
 
-def _case_figure(title, bearing, runs, predicted, label_pred, zoom=False):
-    """Journal orbits (x/c_b, y/c_b) of `runs` [(label, xy, colour)] around the predicted cycle."""
+def _transient(system, omega, q0, t_end, period, c, **info):
+    """One simulation, summarised: how it ended, its final semi-amplitude and eccentricity."""
     import numpy as np
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+
+    from ..analysis import simulate
+
+    save = _save_times(t_end, period)
+    r = simulate(system, omega, q0, float(save[-1]), saveat=save, rtol=1e-7, throw=False)
+    ts, xy = _journal_xy(r)
+    tail = ts >= save[int(N_SAVE * (1 - ORBIT_TAIL))]
+    return {
+        **info,
+        "speed_over_omega_th": omega / info.pop("omega_th"),
+        "t_end_s": float(ts[-1]),
+        "ended_by": r.event or ("t_end" if bool(r.succeeded) else r.message),
+        "final_amplitude_c": _amplitude(xy[tail], c) if tail.sum() > 10 else None,
+        "final_offset_c": float(np.hypot(*xy[-1]) / c),
+        "_xy": xy,
+    }
+
+
+def _run_case(h, cfg, c):
+    """The verdict of one design and the transients that check it.
+
+    Supercritical: one run on the stable stretch of the branch (halfway from Ω_th to where the
+    small cycle stops: Ω_jump or Ω_limit), started at 0.5× its harmonic-balance cycle; on a hard
+    design, a second run just above Ω_jump, started on the fold's cycle. Subcritical: two runs
+    where the unstable cycle's semi-amplitude is `CYCLE_FRACTION`·c_b, started inside and outside
+    that cycle.
+
+    **Returns:** `(case, runs)`: the summary's fields (with the verdict under `_verdict` and the
+    cycles to draw under `_cycles`) and the transients (with their orbits under `_xy`).
+    """
+    import numpy as np
+
+    from ..analysis import PeriodicOrbitError, nonlinear_verdict
+
+    system = h.system
+    w_th = float(h.omega_th)
+    t0 = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        v = nonlinear_verdict(system, h, max_points=cfg["max_points"])
+    # the branch's own warnings (harmonics that do not resolve its far cycles) go to the summary
+    notes = list(dict.fromkeys(str(w.message) for w in caught))
+    t_branch = time.perf_counter() - t0
+    b = v.branch
+    H = int(b.orbits[0].stats["n_harmonics"])
+    fold_k = b.folds[0].index if b.folds else len(b)
+    supercritical = bool(h.supercritical)
+    cycles = []  # (xy, label, style)
+    runs = []
+    if supercritical:
+        # the stable small cycle that attracts fastest (smallest relaxation time T/−ln ρ)
+        small = [k for k in range(min(fold_k, len(b))) if b.stable[k]]
+        if not small:
+            raise PeriodicOrbitError(f"the branch has no stable small cycle ({b.stop_reason})")
+        k = min(small, key=lambda j: _relaxation_time(b.orbits[j]))
+        orb = b.orbits[k]
+        omega = float(orb.omega)
+        t_relax = _relaxation_time(orb)
+        cycles.append((_normal_form_xy(h, omega), "normal form (Eqs. 38–42)", ":"))
+        cycles.append((_cycle_xy(system, orb), "harmonic balance (stable)", "--"))
+        t_end = min(cfg["super_relax"] * t_relax, cfg["max_time"])
+        for f in SUPER_STARTS:
+            runs.append(
+                _transient(
+                    system,
+                    omega,
+                    _start_inside(orb, f),
+                    t_end,
+                    float(orb.period),
+                    c,
+                    omega_th=w_th,
+                    kind="settle",
+                    start_factor=f,
+                    start_amplitude_c=f * float(orb.amplitude) / c,
+                )
+            )
+            r = runs[-1]
+            if r["final_amplitude_c"] is not None:
+                # the share of the start's offset from the cycle that is left, against the
+                # Floquet multipliers' e^(−t/τ)
+                a = float(orb.amplitude) / c
+                r["offset_left"] = (r["final_amplitude_c"] - a) / (r["start_amplitude_c"] - a)
+                r["offset_left_floquet"] = math.exp(-r["t_end_s"] / t_relax)
+        if v.outcome == "hard":
+            w_jump = float(v.omega_jump)
+            omega_b = w_jump + JUMP_MARGIN * (w_jump - w_th)
+            start = b.orbits[b.folds[0].index] if b.folds else b.orbits[min(fold_k, len(b) - 1)]
+            runs.append(
+                _transient(
+                    system,
+                    omega_b,
+                    np.asarray(start.state),
+                    cfg["jump_time"],
+                    float(start.period),
+                    c,
+                    omega_th=w_th,
+                    kind="jump",
+                    start_factor=1.0,
+                    start_amplitude_c=float(start.amplitude) / c,
+                )
+            )
+            if np.isfinite(v.jump_amplitude):
+                big = [j for j in range(fold_k, len(b)) if b.stable[j]]
+                big_orb = _nearest_orbit(b, omega_b, big)
+                cycles.append((_cycle_xy(system, big_orb), "large stable cycle (branch)", "-."))
+    else:
+        # the unstable cycle (the envelope) nearest CYCLE_FRACTION·c_b
+        unstable = [k for k in range(min(fold_k, len(b))) if not b.stable[k]]
+        if not unstable:
+            raise PeriodicOrbitError(f"the branch has no unstable cycle ({b.stop_reason})")
+        k = min(unstable, key=lambda j: abs(float(b.amplitude[j]) / c - CYCLE_FRACTION))
+        orb = b.orbits[k]
+        omega = float(orb.omega)
+        t_relax = math.nan
+        cycles.append((_normal_form_xy(h, omega), "normal form (Eqs. 38–42)", ":"))
+        cycles.append((_cycle_xy(system, orb), "harmonic balance (unstable: the envelope)", "--"))
+        for f in SUB_STARTS:
+            runs.append(
+                _transient(
+                    system,
+                    omega,
+                    _start_inside(orb, f),
+                    cfg["sub_time"],
+                    float(orb.period),
+                    c,
+                    omega_th=w_th,
+                    kind="inside" if f < 1 else "outside",
+                    start_factor=f,
+                    start_amplitude_c=f * float(orb.amplitude) / c,
+                )
+            )
+
+    def ratio(x):
+        return _num(x / w_th)
+
+    rpm = 60 / (2 * math.pi)
+    case = {
+        "omega_th_rad_s": w_th,
+        "omega_th_rpm": w_th * rpm,
+        "whirl_ratio": float(h.whirl_ratio),
+        "l1": float(h.l1),
+        "type": "supercritical" if supercritical else "subcritical",
+        "verdict": {
+            "outcome": v.outcome,
+            "message": v.message,
+            "omega_fold_over_omega_th": ratio(v.omega_fold),
+            "omega_fold_rpm": _num(v.omega_fold * rpm),
+            "omega_jump_over_omega_th": ratio(v.omega_jump),
+            "omega_jump_rpm": _num(v.omega_jump * rpm),
+            "omega_limit_over_omega_th": ratio(v.omega_limit),
+            "amplitude_limit_c": float(v.amplitude_limit) / c,
+            "jump_amplitude_c": _num(v.jump_amplitude / c),
+            "branch_points": len(b),
+            "branch_stop": b.stop_reason,
+            "n_harmonics": H,
+            "max_truncation_error": _num(b.stats.get("max_truncation_error", math.nan)),
+        },
+        "simulated_speed_rad_s": omega,
+        "simulated_speed_over_omega_th": omega / w_th,
+        "predicted_amplitude_c": float(h.journal_amplitude(omega)) / c,
+        "hb_amplitude_c": float(orb.amplitude) / c,
+        "hb_period_s": float(orb.period),
+        "hb_stable": bool(orb.stable),
+        "hb_truncation_error": _num(orb.truncation_error),
+        "hb_relaxation_time_s": _num(t_relax),
+        "runs": [{k: val for k, val in r.items() if not k.startswith("_")} for r in runs],
+        "notes": notes,
+        "timing_s": {"branch": t_branch, "transients": time.perf_counter() - t0 - t_branch},
+        "_verdict": v,
+        "_cycles": cycles,
+    }
+    return case, runs
+
+
+def _orbit_axes(ax, bearing, runs, cycles, zoom):
+    """Journal orbits (x/c_b, y/c_b) of `runs` [(label, xy, colour[, "points"])] and `cycles`
+    [(xy, label, style)] inside the bearing shell."""
+    import numpy as np
 
     from ..plot._transient import _limit_contour
 
     c = float(bearing.clearance)
-    fig = Figure(figsize=(6.2, 5.6), layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.subplots()
     sx, sy = _limit_contour(bearing, 1.0)
     ax.plot(sx, sy, color="0.4", lw=1.0, label="bearing shell")
-    for label, xy, colour in runs:
-        ax.plot(xy[:, 0] / c, xy[:, 1] / c, color=colour, lw=0.6, label=label)
+    for label, xy, colour, *style in runs:
+        if style:  # sparse samples of a fast orbit: points, not chords
+            ax.plot(xy[:, 0] / c, xy[:, 1] / c, ".", color=colour, ms=1.5, label=label)
+        else:
+            ax.plot(xy[:, 0] / c, xy[:, 1] / c, color=colour, lw=0.6, label=label)
         ax.plot(xy[-1, 0] / c, xy[-1, 1] / c, "o", color=colour, ms=4)
-    ax.plot(predicted[:, 0] / c, predicted[:, 1] / c, "k--", lw=1.4, label=label_pred)
+    for xy, label, style in cycles:
+        ax.plot(xy[:, 0] / c, xy[:, 1] / c, style, color="k", lw=1.4, label=label)
     ax.set_aspect("equal", adjustable="box" if zoom else "datalim")
     if zoom:  # frame the orbits, not the whole shell
-        pts = np.concatenate([predicted] + [xy for _, xy, _ in runs]) / c
+        pts = np.concatenate([xy for xy, _, _ in cycles] + [xy for _, xy, _ in runs]) / c
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         pad = 0.35 * float(np.max(hi - lo))
         ax.set_xlim(lo[0] - pad, hi[0] + pad)
@@ -162,7 +400,167 @@ def _case_figure(title, bearing, runs, predicted, label_pred, zoom=False):
     ax.set_ylabel("journal y / c_b")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper right")
-    ax.set_title(title, fontsize=9)
+
+
+def _run_words(r):
+    if r["ended_by"] == "t_end" and r["final_amplitude_c"] is not None:
+        return f"after {r['t_end_s']:.2f} s: {r['final_amplitude_c']:.3f} c_b"
+    if r["ended_by"] == "rub":
+        return f"reached the wall (rub) at t = {r['t_end_s']:.2f} s"
+    return f"{r['ended_by']} at t = {r['t_end_s']:.2f} s (|e| = {r['final_offset_c']:.2f} c_b)"
+
+
+def _case_figure(name, case, runs, bearing):
+    """The transients of one case around its cycles; a hard design gets a second panel (the
+    jump just above Ω_jump)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    v = case["verdict"]
+    head = f"{name}: K̄ = {case['stiffness_bar']:g}, Γ = {case['gamma']:g}; verdict {v['outcome']}"
+    jump = [r for r in runs if r["kind"] == "jump"]
+    fig = Figure(figsize=(12.0 if jump else 6.2, 5.8), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(1, 2 if jump else 1, squeeze=False)[0]
+    small = [cy for cy in case["_cycles"] if "large" not in cy[1]]
+    if name == "supercritical":
+        settle = [r for r in runs if r["kind"] == "settle"]
+        _orbit_axes(
+            axes[0],
+            bearing,
+            [
+                (f"simulated, start {r['start_factor']:g}× ({_run_words(r)})", r["_xy"], col)
+                for r, col in zip(settle, ("tab:blue", "tab:green"))
+            ],
+            small,
+            True,
+        )
+        axes[0].set_title(
+            f"{head}\nΩ = {case['simulated_speed_over_omega_th']:.4f} Ω_th, on the stable branch "
+            f"(relaxation time {case['hb_relaxation_time_s']:.2g} s): harmonic balance "
+            f"{case['hb_amplitude_c']:.3f} c_b,\nnormal form {case['predicted_amplitude_c']:.3f} "
+            f"c_b; {_offset_words(settle)}",
+            fontsize=9,
+        )
+    else:
+        _orbit_axes(
+            axes[0],
+            bearing,
+            [
+                (f"start {r['start_factor']:g}× ({_run_words(r)})", r["_xy"], col)
+                for r, col in zip(runs, ("tab:green", "tab:red"))
+            ],
+            small,
+            False,
+        )
+        axes[0].set_title(
+            f"{head}: Ω_fold = {v['omega_fold_over_omega_th'] or math.nan:.4f} Ω_th\n"
+            f"Ω = {case['simulated_speed_over_omega_th']:.4f} Ω_th: started inside (0.7×) and "
+            f"outside (1.4×) the unstable cycle ({case['hb_amplitude_c']:.3f} c_b)",
+            fontsize=9,
+        )
+    if jump:
+        r = jump[0]
+        large = [cy for cy in case["_cycles"] if "large" in cy[1]]
+        _orbit_axes(
+            axes[1],
+            bearing,
+            [("simulated (start on the fold's cycle)", r["_xy"], "tab:red", "points")],
+            large,
+            False,
+        )
+        target = (
+            f"the branch's large stable cycle {v['jump_amplitude_c']:.3f} c_b"
+            if large
+            else f"no large stable cycle on the branch ({v['branch_stop']})"
+        )
+        axes[1].set_title(
+            f"just above Ω_jump = {v['omega_jump_over_omega_th']:.4f} Ω_th: Ω = "
+            f"{r['speed_over_omega_th']:.4f} Ω_th, {_run_words(r)}\n{_wrap(target, 80)}",
+            fontsize=9,
+        )
+    return fig
+
+
+def _offset_words(settle):
+    """How much of the starts' offset from the stable cycle is left, against Floquet's e^(−t/τ)."""
+    done = [r for r in settle if "offset_left" in r]
+    if not done:
+        return "the starts did not run to the end"
+    left = ", ".join(f"{r['offset_left']:.2f}" for r in done)
+    return f"offset left {left} (Floquet e^(−t/τ): {done[0]['offset_left_floquet']:.2f})"
+
+
+def _wrap(text, width):
+    import textwrap
+
+    return "\n".join(textwrap.wrap(text, width))
+
+
+def _branch_figure(name, case, verdict):
+    """The bifurcation diagram of the case (`rotorjax.plot.bifurcation`), with the verdict's
+    speeds marked and each transient drawn as an arrow from its start to its end amplitude. When
+    the branch spans much more than the speeds simulated, a second panel zooms on them."""
+    import numpy as np
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from .. import plot
+
+    v = case["verdict"]
+    b = verdict.branch
+    rpm = 60 / (2 * math.pi)
+    w_th = case["omega_th_rad_s"]
+    marks = [
+        (v[key] * w_th * rpm, f"{label} = {v[key]:.4f} Ω_th", colour)
+        for key, label, colour in (
+            ("omega_fold_over_omega_th", "Ω_fold", "tab:purple"),
+            ("omega_jump_over_omega_th", "Ω_jump", "tab:orange"),
+            ("omega_limit_over_omega_th", "Ω_limit", "tab:green"),
+        )
+        if v[key] is not None
+    ]
+    xs = [w_th * rpm] + [m[0] for m in marks]
+    xs += [r["speed_over_omega_th"] * w_th * rpm for r in case["runs"]]
+    lo, hi = min(xs), max(xs)
+    pad = 0.3 * (hi - lo)
+    lo, hi = lo - pad, hi + pad
+    om = np.asarray(b.omega) * rpm
+    zoom = float(np.ptp(np.append(om, w_th * rpm))) > 3 * (hi - lo)
+    fig = Figure(figsize=(13.0 if zoom else 7.5, 5.2), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(1, 2 if zoom else 1, squeeze=False)[0]
+    for n_ax, ax in enumerate(axes):
+        plot.bifurcation(b, speed_unit="rpm", ax=ax)
+        for x, label, colour in marks:
+            ax.axvline(x, color=colour, lw=1, ls="-.", label=label)
+        for r in case["runs"]:
+            x = r["speed_over_omega_th"] * w_th * rpm
+            end = r["final_amplitude_c"]
+            if r["ended_by"] != "t_end" or end is None:  # to the wall: off the zoomed panel
+                end = 1.0
+            ax.annotate(
+                "",
+                (x, end),
+                (x, r["start_amplitude_c"]),
+                arrowprops={"arrowstyle": "->", "color": "tab:blue", "lw": 1.2},
+            )
+        ax.plot([], [], color="tab:blue", lw=1.2, label="simulated: start → end amplitude")
+        if n_ax == 1:
+            near = (om >= lo) & (om <= hi)
+            top = [r["start_amplitude_c"] for r in case["runs"]]
+            top += [r["final_amplitude_c"] or 0.0 for r in case["runs"]]
+            clearance = float(verdict.amplitude_limit) / v["amplitude_limit_c"]
+            top += list(np.asarray(b.amplitude)[near] / clearance)
+            ax.set_xlim(lo, hi)
+            ax.set_ylim(-0.02, 1.25 * max(top))
+            ax.set_title("near the speeds simulated", fontsize=10)
+        ax.legend(fontsize=7, loc="best")
+    fig.suptitle(
+        f"{name} case (K̄ = {case['stiffness_bar']:g}, Γ = {case['gamma']:g}): verdict "
+        f"{v['outcome']}; branch by harmonic balance, H = {v['n_harmonics']}",
+        fontsize=11,
+    )
     return fig
 
 
@@ -176,7 +574,7 @@ def run(args) -> int:
     import numpy as np
 
     from .. import _dimensionless as dimensionless, plot
-    from ..analysis import simulate, sweep
+    from ..analysis import PeriodicOrbitError, sweep
 
     t_start = time.perf_counter()
     cfg = QUICK if args.quick else FULL
@@ -192,6 +590,8 @@ def run(args) -> int:
         "whirl_ratio": out / "whirl_ratio.png",
         "supercritical": out / "supercritical.png",
         "subcritical": out / "subcritical.png",
+        "supercritical_branch": out / "supercritical_branch.png",
+        "subcritical_branch": out / "subcritical_branch.png",
         "sweep": out / "sweep.csv",
         "summary": out / "summary.json",
     }
@@ -246,10 +646,10 @@ def run(args) -> int:
         stretches = _stretches(gammas, types)
         line_docs.append({"stiffness_bar": k, "stretches": stretches})
 
-    # 2. The two cases.
+    # 2. The two cases: the global verdict (the branch of cycles by harmonic balance), then
+    # transients that check it.
     i_sup, i_sub = len(g_all) - 2, len(g_all) - 1
-    cases = {}
-    sims = {}
+    cases, sims, branches = {}, {}, {}
     t0 = time.perf_counter()
     for name, i, spec in (("supercritical", i_sup, SUPER_CASE), ("subcritical", i_sub, SUB_CASE)):
         if not res.found[i]:
@@ -257,82 +657,33 @@ def run(args) -> int:
                 f"rotorjax demo: error: the {name} case {spec}: {res.messages[i]}", file=sys.stderr
             )
             return 1
+        print(
+            f"  {name} case (K̄ = {spec['stiffness_bar']:g}, Γ = {spec['gamma']:g}): the branch "
+            "of cycles by harmonic balance, and transients ...",
+            flush=True,
+        )
         h = res.hopf_result(i)
-        omega, delta = _omega_for_fraction(h, CYCLE_FRACTION)
-        pred = float(h.journal_amplitude(omega)) / c
-        T = float(h.period(omega))
-        if bool(h.supercritical):
-            rate = 2 * float(h.alpha_prime) * (omega - float(h.omega_th))
-            t_end = min(cfg["super_relax"] / rate, cfg["max_time"])
-            factors = (0.5,)
-        else:
-            t_end = cfg["sub_time"]
-            factors = SUB_STARTS
-        save = _save_times(t_end, T)
-        runs = []
-        for f in factors:
-            q0 = h.q_star + f * (h.state(omega, 0.0) - h.q_star)
-            r = simulate(h.system, omega, q0, float(save[-1]), saveat=save, rtol=1e-7, throw=False)
-            ts, xy = _journal_xy(r)
-            tail = ts >= save[int(N_SAVE * (1 - ORBIT_TAIL))]
-            runs.append(
-                {
-                    "start_factor": f,
-                    "start_amplitude_c": f * pred,
-                    "t_end_s": float(ts[-1]),
-                    "ended_by": r.event or ("t_end" if bool(r.succeeded) else r.message),
-                    "final_amplitude_c": _amplitude(xy[tail], c) if tail.sum() > 10 else None,
-                    "final_eccentricity": float(np.hypot(*xy[-1]) / c),
-                    "_xy": xy,
-                }
+        try:
+            case, runs = _run_case(h, cfg, c)
+        except (PeriodicOrbitError, ValueError) as e:
+            print(f"rotorjax demo: error: the {name} case {spec}: {e}", file=sys.stderr)
+            return 1
+        case = {"gamma": spec["gamma"], "stiffness_bar": spec["stiffness_bar"], **case}
+        case["omega_bar_th"] = float(res.omega_bar_th[i, 0])
+        if case["type"] != name:
+            print(
+                f"rotorjax demo: error: the {name} case {spec} is {case['type']} on the "
+                f"{cfg['grid'][0]}x{cfg['grid'][1]} grid",
+                file=sys.stderr,
             )
-        sims[name] = runs
-        cases[name] = {
-            "gamma": spec["gamma"],
-            "stiffness_bar": spec["stiffness_bar"],
-            "omega_th_rad_s": float(h.omega_th),
-            "omega_th_rpm": float(h.omega_th) * 60 / (2 * math.pi),
-            "omega_bar_th": float(res.omega_bar_th[i, 0]),
-            "whirl_ratio": float(h.whirl_ratio),
-            "l1": float(h.l1),
-            "type": "supercritical" if bool(h.supercritical) else "subcritical",
-            "simulated_speed_rad_s": omega,
-            "simulated_speed_over_omega_th": omega / float(h.omega_th),
-            "predicted_amplitude_c": pred,
-            "predicted_period_s": T,
-            "runs": [{k: v for k, v in r.items() if not k.startswith("_")} for r in runs],
-            "_cycle": _predicted_cycle(h, omega),
-        }
+            return 1
+        cases[name], sims[name], branches[name] = case, runs, case.pop("_verdict")
     t_sim = time.perf_counter() - t0
 
-    sup, sub = cases["supercritical"], cases["subcritical"]
     bearing = probe.bearings[0]
-    fig = _case_figure(
-        f"supercritical: K̄ = {sup['stiffness_bar']:g}, Γ = {sup['gamma']:g}, "
-        f"Ω = {sup['simulated_speed_over_omega_th']:.4f} Ω_th\n"
-        f"start at 0.5× the predicted cycle ({0.5 * sup['predicted_amplitude_c']:.3f} c_b); after "
-        f"{sup['runs'][0]['t_end_s']:.2f} s: {_fmt_amp(sup['runs'][0]['final_amplitude_c'])}, "
-        f"predicted {sup['predicted_amplitude_c']:.3f} c_b",
-        bearing,
-        [("simulated (start 0.5×)", sims["supercritical"][0]["_xy"], "tab:blue")],
-        sup["_cycle"],
-        "predicted stable cycle",
-        zoom=True,
-    )
-    fig.savefig(files["supercritical"], dpi=120)
-    fig = _case_figure(
-        f"subcritical: K̄ = {sub['stiffness_bar']:g}, Γ = {sub['gamma']:g}, "
-        f"Ω = {sub['simulated_speed_over_omega_th']:.4f} Ω_th\n"
-        "started inside (0.7×) and outside (1.4×) the predicted unstable cycle",
-        bearing,
-        [
-            (f"start {r['start_factor']:g}× ({r['ended_by']})", r["_xy"], col)
-            for r, col in zip(sims["subcritical"], ("tab:green", "tab:red"))
-        ],
-        sub["_cycle"],
-        "predicted unstable cycle (envelope)",
-    )
-    fig.savefig(files["subcritical"], dpi=120)
+    for name in ("supercritical", "subcritical"):
+        _case_figure(name, cases[name], sims[name], bearing).savefig(files[name], dpi=120)
+        _branch_figure(name, cases[name], branches[name]).savefig(files[f"{name}_branch"], dpi=120)
 
     # 3. Summary.
     summary = {
@@ -359,7 +710,7 @@ def run(args) -> int:
         },
         "timing_s": {
             "sweep": t_sweep,
-            "simulations": t_sim,
+            "branches_and_transients": t_sim,
             "total": time.perf_counter() - t_start,
         },
         "files": {k: str(p) for k, p in files.items()},
@@ -367,7 +718,7 @@ def run(args) -> int:
     files["summary"].write_text(json.dumps(summary, indent=2))
     print(_table(lines, line_docs, cases))
     print(
-        f"  timing: sweep {t_sweep:.1f} s, simulations {t_sim:.1f} s, "
+        f"  timing: sweep {t_sweep:.1f} s, branches and transients {t_sim:.1f} s, "
         f"total {time.perf_counter() - t_start:.1f} s (most of it JIT compilation on a first run)"
     )
     print(f"  wrote {len(files)} files to {out}/:")
@@ -376,15 +727,15 @@ def run(args) -> int:
     return 0
 
 
-def _fmt_amp(a):
-    return "n/a" if a is None else f"{a:.3f} c_b"
-
-
 def _subset(res, sl):
     """Rows `sl` of a SweepResult (the table only; enough for the charts)."""
     import jax
 
     return jax.tree_util.tree_map(lambda x: x[sl] if getattr(x, "ndim", 0) > 0 else x, res)
+
+
+def _ratio_text(x):
+    return "–" if x is None else f"{x:.4f}"
 
 
 def _stretches(gammas, types):
@@ -411,23 +762,45 @@ def _table(lines, line_docs, cases) -> str:
         rows.append(f"    K̄ = {doc['stiffness_bar']:g}: " + "; ".join(parts) + f"   ({rng}, {wrs})")
     rows.append("")
     head = (
-        f"  {'case':<14}{'Γ':>6}{'K̄':>5}{'Ω_th [rpm]':>12}{'Ω̄_th':>7}{'ω0/Ω':>7}"
-        f"{'Ω/Ω_th':>9}{'cycle [c_b]':>12}  simulated"
+        f"  {'case':<14}{'Γ':>6}{'K̄':>5}{'Ω_th [rpm]':>12}{'Ω̄_th':>7}{'ω0/Ω':>7}  {'l1 type':<14}"
+        f"{'verdict':<12}{'Ω_fold/Ω_th':>12}{'Ω_jump/Ω_th':>12}"
     )
     rows.append(head)
     for name, cs in cases.items():
-        sim = "; ".join(
-            f"{r['start_factor']:g}×: "
-            + (
-                f"→ {r['final_amplitude_c']:.3f} c_b"
-                if r["ended_by"] == "t_end" and r["final_amplitude_c"] is not None
-                else f"{r['ended_by']} at t = {r['t_end_s']:.2f} s (ε = {r['final_eccentricity']:.2f})"
-            )
-            for r in cs["runs"]
-        )
+        v = cs["verdict"]
         rows.append(
             f"  {name:<14}{cs['gamma']:>6g}{cs['stiffness_bar']:>5g}{cs['omega_th_rpm']:>12.0f}"
-            f"{cs['omega_bar_th']:>7.2f}{cs['whirl_ratio']:>7.3f}"
-            f"{cs['simulated_speed_over_omega_th']:>9.4f}{cs['predicted_amplitude_c']:>12.3f}  {sim}"
+            f"{cs['omega_bar_th']:>7.2f}{cs['whirl_ratio']:>7.3f}  {cs['type']:<14}"
+            f"{v['outcome']:<12}{_ratio_text(v['omega_fold_over_omega_th']):>12}"
+            f"{_ratio_text(v['omega_jump_over_omega_th']):>12}"
         )
+    for name, cs in cases.items():
+        rows.append("")
+        rows.append(
+            f"  {name}: {_wrap(cs['verdict']['message'], 96).replace(chr(10), chr(10) + '    ')}"
+        )
+        for r in cs["runs"]:
+            what = {
+                "settle": f"on the stable branch, start {r['start_factor']:g}× its cycle",
+                "jump": "just above Ω_jump, start on the fold's cycle",
+                "inside": f"start {r['start_factor']:g}× the unstable cycle",
+                "outside": f"start {r['start_factor']:g}× the unstable cycle",
+            }[r["kind"]]
+            rows.append(
+                f"    simulated at {r['speed_over_omega_th']:.4f} Ω_th, {what}: "
+                f"{r['start_amplitude_c']:.3f} c_b → {_run_words(r)}"
+                + (
+                    f"; offset from the cycle left {r['offset_left']:.2f} (Floquet e^(−t/τ) "
+                    f"{r['offset_left_floquet']:.2f})"
+                    if "offset_left" in r
+                    else ""
+                )
+            )
+        rows.append(
+            f"    harmonic balance at {cs['simulated_speed_over_omega_th']:.4f} Ω_th: "
+            f"{'stable' if cs['hb_stable'] else 'unstable'} cycle {cs['hb_amplitude_c']:.3f} c_b "
+            f"(normal form {cs['predicted_amplitude_c']:.3f} c_b)"
+        )
+        for note in cs["notes"]:
+            rows.append("    note: " + _wrap(note, 92).replace("\n", "\n      "))
     return "\n".join(rows)

@@ -13,13 +13,14 @@ import numpy as np
 RPM = 2.0 * math.pi / 60.0  # rad/s per rpm
 
 
-def _runs(mask):
-    """(start, stop) index pairs of the constant runs of a boolean array, each run sharing its
-    end point with the next so the drawn branch is continuous."""
+def _runs(codes):
+    """(start, stop, code) of the constant runs of an integer (or boolean) array, each run sharing
+    its end point with the next so the drawn branch is continuous."""
+    mask = np.asarray(codes)
     out, i = [], 0
     for j in range(1, len(mask) + 1):
         if j == len(mask) or mask[j] != mask[i]:
-            out.append((i, min(j + 1, len(mask)), bool(mask[i])))
+            out.append((i, min(j + 1, len(mask)), int(mask[i])))
             i = j
     return out
 
@@ -32,10 +33,15 @@ def bifurcation(
     speed_unit: str = "rpm",
     title: str | None = None,
     figsize=(7.5, 5.0),
+    ax=None,
+    resolved_truncation: float | None = None,
 ):
     """The bifurcation diagram: limit-cycle amplitude against speed.
 
     - The cycle branch: stable cycles solid, unstable dashed (Floquet verdicts); folds marked ×.
+      Harmonic-balance cycles whose truncation error exceeds `resolved_truncation` (default
+      `rotorjax.analysis.periodic.RESOLVED_TRUNCATION`, 1e-3) are drawn grey: their harmonics do
+      not resolve them, so their amplitude and stability are not trusted.
     - The equilibrium branch (amplitude 0): stable solid below Ω_th, unstable dashed above
       (α′ > 0), with the Hopf point marked ●.
     - The normal-form prediction (Eqs. 38–42, `HopfResult.journal_amplitude`) dotted near Ω_th.
@@ -44,10 +50,11 @@ def bifurcation(
 
     **Arguments:** `branch`: `rotorjax.analysis.CycleBranch`; `envelope`; `normal_form`: overlay
     the normal-form parabola (when the branch started from a `HopfResult`); `speed_unit`: "rpm"
-    or "rad/s"; `title`.
+    or "rad/s"; `title`; `ax`: a matplotlib `Axes` to draw into (default: a new figure of
+    `figsize`); `resolved_truncation`.
 
-    **Returns:** `matplotlib.figure.Figure`. For a rotor system the amplitude is journal 0's x
-    semi-amplitude relative to its housing in units of the bearing clearance c_b.
+    **Returns:** `matplotlib.figure.Figure` (`ax`'s figure when given). For a rotor system the
+    amplitude is journal 0's x semi-amplitude relative to its housing in units of the bearing clearance c_b.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -62,27 +69,39 @@ def bifurcation(
         c = float(np.min([float(b.clearance) for b in h.system.bearings]))
         ylabel = "journal x semi-amplitude / $c_b$"
 
-    fig = Figure(figsize=figsize, layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.subplots()
+    if resolved_truncation is None:
+        from ..analysis.periodic import RESOLVED_TRUNCATION as resolved_truncation
+    if ax is None:
+        fig = Figure(figsize=figsize, layout="constrained")
+        FigureCanvasAgg(fig)
+        ax = fig.subplots()
+    else:
+        fig = ax.figure
     om = np.asarray(branch.omega, float) / k
     amp = np.asarray(branch.amplitude, float) / c
     stable = np.asarray(branch.stable, bool)
+    trunc = np.array([float(o.truncation_error) for o in branch.orbits], float)
+    resolved = ~(trunc > resolved_truncation)  # NaN (shooting) counts as resolved
     om_th = branch.omega_th
     has_hopf = np.isfinite(om_th)
     if has_hopf:  # the branch leaves the Hopf point at zero amplitude
         om = np.concatenate([[om_th / k], om])
         amp = np.concatenate([[0.0], amp])
         stable = np.concatenate([[stable[0]], stable])
+        resolved = np.concatenate([[resolved[0]], resolved])
     labelled = set()
-    for i, j, st in _runs(stable):
-        lab = "stable cycles" if st else "unstable cycles"
+    # one code per run: 0/1 unstable/stable, +2 when not resolved
+    for i, j, code in _runs(stable.astype(int) + 2 * (~resolved).astype(int)):
+        st, unres = bool(code & 1), bool(code & 2)
+        lab = ("stable cycles" if st else "unstable cycles") + (
+            f" (not resolved: truncation > {resolved_truncation:g})" if unres else ""
+        )
         ax.plot(
             om[i:j],
             amp[i:j],
             "-" if st else "--",
-            color="C0" if st else "C3",
-            lw=2,
+            color="0.6" if unres else ("C0" if st else "C3"),
+            lw=1.2 if unres else 2,
             label=None if lab in labelled else lab,
         )
         labelled.add(lab)

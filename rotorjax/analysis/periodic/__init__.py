@@ -14,6 +14,7 @@ from ._orbit import (
 from ._shooting import periodic_orbit as periodic_orbit
 from ._steps import STEP_CONTROL as STEP_CONTROL, StepControl as StepControl
 from ._verdict import (
+    RESOLVED_TRUNCATION as RESOLVED_TRUNCATION,
     NonlinearVerdict as NonlinearVerdict,
     nonlinear_verdict as nonlinear_verdict,
 )
