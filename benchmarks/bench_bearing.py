@@ -23,11 +23,18 @@ on, compile time excluded from the timings and reported apart.
      41 × 121 grid points = 40 × 120 intervals, against rotorjax `PlainBearing(grid=(40, 120))`.
 3. throughput: `jax.vmap` over 10,000 states (lemon bore, 16×64), force evaluations per second,
    against a Python loop of the jitted single evaluation over a subset.
+4. the tridiagonal kernel: the pure-JAX Thomas kernel (`solver="separable"`) against the same
+   separable solve on jaxlib's `tridiagonal_solve` (`solver="separable_library"`), lemon bore,
+   16×64, in one run with the variants timed round-robin: the force per state in a batch of
+   1000 states by `jax.vmap` and by `jax.lax.map`, F with 4 tangents (`jax.jacfwd` over
+   (x, y, vx, vy)) per state in a `lax.map` of 256, and for one state F and F + 4 tangents as
+   one jitted call each; the ratios (F + 4 tangents) / F. `--kernel` runs this part alone.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import platform
@@ -390,6 +397,121 @@ def bench_throughput(n_batch, n_loop, repeats):
     )
 
 
+# --------------------------------------------------------------------------- 4. the kernel
+
+
+def time_round_robin(fns, *, repeats, min_time=0.02, max_inner=10_000):
+    """Median seconds per call of each compiled call in `fns` (a dict), timed in turn within every
+    repeat so that all see the same machine load; also the per-repeat ratios to the first."""
+    inner = {}
+    for k, fn in fns.items():
+        _block(fn())
+        t0 = time.perf_counter()
+        _block(fn())
+        one = max(time.perf_counter() - t0, 1e-7)
+        inner[k] = int(min(max_inner, max(1, np.ceil(min_time / one))))
+    per = {k: [] for k in fns}
+    for _ in range(repeats):
+        for k, fn in fns.items():
+            t0 = time.perf_counter()
+            for _ in range(inner[k]):
+                out = fn()
+            _block(out)
+            per[k].append((time.perf_counter() - t0) / inner[k])
+    return {k: statistics.median(v) for k, v in per.items()}, per
+
+
+def bench_kernel(repeats, n_batch=1000):
+    b = lemon((16, 64))
+    om = jnp.asarray(OMEGA)
+    xs = jnp.stack(random_states(n_batch, seed=1), axis=1)  # (n_batch, 4)
+    s1 = jnp.asarray(STATE)
+    fns, out = {}, dict(bearing="LemonBoreBearing(preload=0.5), grid=(16, 64)", batch=n_batch)
+    compile_s = {}
+    for kernel, solver in (("library", "separable_library"), ("thomas", "separable")):
+
+        def f(b, s, om, solver=solver):
+            return jnp.stack(b.force(s[0], s[1], s[2], s[3], om, solver=solver))
+
+        jobs = dict(
+            vmap=(jax.jit(jax.vmap(f, in_axes=(None, 0, None))), xs),
+            lax_map=(jax.jit(lambda b, xs, om, f=f: jax.lax.map(lambda s: f(b, s, om), xs)), xs),
+            force=(jax.jit(f), s1),
+            force_4_tangents=(
+                jax.jit(lambda b, s, om, f=f: (f(b, s, om), jax.jacfwd(f, 1)(b, s, om))),
+                s1,
+            ),
+            lax_map_4_tangents=(
+                jax.jit(
+                    lambda b, xs, om, f=f: jax.lax.map(
+                        lambda s: (f(b, s, om), jax.jacfwd(f, 1)(b, s, om)), xs
+                    )
+                ),
+                xs[:256],
+            ),
+        )
+        for job, (fn, arg) in jobs.items():
+            _, compile_s[f"{job}_{kernel}"] = compile_timed(fn, b, arg, om)
+            fns[f"{job}_{kernel}"] = functools.partial(fn, b, arg, om)
+    # The two kernels give the same forces.
+    out["batch_rel_diff"] = rel(fns["vmap_thomas"](), fns["vmap_library"]())
+    t, per = time_round_robin(fns, repeats=repeats)
+    for kernel in ("library", "thomas"):
+        out[kernel] = dict(
+            vmap_per_state_s=t[f"vmap_{kernel}"] / n_batch,
+            lax_map_per_state_s=t[f"lax_map_{kernel}"] / n_batch,
+            force_s=t[f"force_{kernel}"],
+            force_4_tangents_s=t[f"force_4_tangents_{kernel}"],
+            lax_map_4_tangents_per_state_s=t[f"lax_map_4_tangents_{kernel}"] / 256,
+            lax_map_tangents_over_force=statistics.median(
+                a / 256 / (b_ / n_batch)
+                for a, b_ in zip(
+                    per[f"lax_map_4_tangents_{kernel}"], per[f"lax_map_{kernel}"], strict=True
+                )
+            ),
+            tangents_over_force=statistics.median(
+                a / b_
+                for a, b_ in zip(
+                    per[f"force_4_tangents_{kernel}"], per[f"force_{kernel}"], strict=True
+                )
+            ),
+        )
+
+    def speedup(job):
+        return statistics.median(
+            a / b_ for a, b_ in zip(per[f"{job}_library"], per[f"{job}_thomas"], strict=True)
+        )
+
+    out["speedup_library_over_thomas"] = {job: speedup(job) for job in jobs}
+    out["compile_s"] = compile_s
+    out["repeats"] = repeats
+    return out
+
+
+def kernel_table(k):
+    rows = [("4  kernel, lemon 16×64", "library (gtsv)", "thomas", "library / thomas")]
+    sp = k["speedup_library_over_thomas"]
+    for key, job, label in (
+        ("vmap_per_state_s", "vmap", f"force per state, vmap of {k['batch']}"),
+        ("lax_map_per_state_s", "lax_map", f"force per state, lax.map of {k['batch']}"),
+        ("force_s", "force", "force, one state (jitted call)"),
+        ("force_4_tangents_s", "force_4_tangents", "F + 4 tangents (jacfwd), one state"),
+        ("lax_map_4_tangents_per_state_s", "lax_map_4_tangents", "F + 4 tangents, lax.map of 256"),
+    ):
+        rows.append(
+            (f"4  {label}", fmt_t(k["library"][key]), fmt_t(k["thomas"][key]), fmt_x(sp[job]))
+        )
+    for key, label in (
+        ("tangents_over_force", "4  (F + 4 tangents) / F, one jitted call each"),
+        ("lax_map_tangents_over_force", "4  (F + 4 tangents) / F, per state in lax.map"),
+    ):
+        rows.append((label, fmt_x(k["library"][key]), fmt_x(k["thomas"][key]), ""))
+    w = [max(len(r[i]) for r in rows) for i in range(4)]
+    lines = [f"{r[0]:<{w[0]}}  {r[1]:>{w[1]}}  {r[2]:>{w[2]}}  {r[3]:>{w[3]}}" for r in rows]
+    lines.append(f"   batch forces: thomas vs library rel diff {k['batch_rel_diff']:.1e}")
+    return "\n".join(lines)
+
+
 # --------------------------------------------------------------------------- report
 
 
@@ -537,6 +659,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats and a smaller loop")
     ap.add_argument("--no-ross", action="store_true", help="skip the ROSS comparisons")
+    ap.add_argument("--kernel", action="store_true", help="run part 4 (the kernel) alone")
     ap.add_argument("--out", type=Path, default=OUT)
     a = ap.parse_args(argv)
     repeats = 5 if a.quick else 15
@@ -552,9 +675,20 @@ def main(argv=None):
             device=str(jax.devices()[0]),
         ),
     )
-    print("1/3 separable vs dense reference ...", flush=True)
+    if a.kernel:
+        print("4/4 tridiagonal kernel: thomas vs library ...", flush=True)
+        res["kernel"] = bench_kernel(repeats)
+        res["wall_s"] = time.perf_counter() - t_start
+        out = a.out.with_name("bearing_kernel.json") if a.out == OUT else a.out
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(res, indent=2, default=float))
+        print()
+        print(kernel_table(res["kernel"]))
+        print(f"\nwall {res['wall_s']:.0f} s; wrote {out}")
+        return 0
+    print("1/4 separable vs dense reference ...", flush=True)
     res["separable_vs_reference"] = bench_separable_vs_reference(repeats)
-    print("2/3 force + coefficients vs ROSS ...", flush=True)
+    print("2/4 force + coefficients vs ROSS ...", flush=True)
     if a.no_ross:
         global run_peer
         run_peer = lambda *args, **kw: (None, "--no-ross")  # noqa: E731
@@ -563,13 +697,17 @@ def main(argv=None):
     for k in ("vs_ross31_plainjournal", "vs_ross23_fluidflow"):
         if "skipped" in res[k]:
             print(f"   skipped {k}: {res[k]['skipped']}", flush=True)
-    print("3/3 vmap throughput ...", flush=True)
+    print("3/4 vmap throughput ...", flush=True)
     res["throughput"] = bench_throughput(10_000, 100 if a.quick else 500, 3 if a.quick else 7)
+    print("4/4 tridiagonal kernel: thomas vs library ...", flush=True)
+    res["kernel"] = bench_kernel(repeats)
     res["wall_s"] = time.perf_counter() - t_start
     a.out.parent.mkdir(parents=True, exist_ok=True)
     a.out.write_text(json.dumps(res, indent=2, default=float))
     print()
     print(table(res))
+    print()
+    print(kernel_table(res["kernel"]))
     print(f"\nwall {res['wall_s']:.0f} s; wrote {a.out}")
     return 0
 
