@@ -74,6 +74,9 @@ def test_broadcast_coefficients(kind):
     x = ours(dl[0], d, du[:1], b)
     assert x.shape == (4, 21)
     assert_close(x, lib(jnp.broadcast_to(dl[0], d.shape), d, jnp.broadcast_to(du[0], d.shape), b))
+    # rows on axis 0 (the kernel's own layout), systems side by side
+    x0 = ours(dl[0][:, None], d.T, du[:1].T, b.T, axis=0)
+    assert_close(x0, x.T)
 
 
 @pytest.mark.parametrize("kind", list(KERNELS))
@@ -154,14 +157,16 @@ def test_second_derivative_by_central_difference():
 
 def test_bad_input_raises_clearly():
     dl, d, du, b = systems((2, 5))
-    with pytest.raises(ValueError, match="last axes"):
+    with pytest.raises(ValueError, match="row axes"):
         tridiagonal_solve(dl, d, du, b[:, :4])
     with pytest.raises(ValueError, match="do not broadcast"):
         tridiagonal_solve(dl[:1], d, du, jnp.zeros((3, 5)))
     with pytest.raises(ValueError, match="m >= 3"):
         cyclic_tridiagonal_solve(dl[:, :2], d[:, :2], du[:, :2], b[:, :2])
-    with pytest.raises(ValueError, match="last axis"):
+    with pytest.raises(ValueError, match="axis of m rows"):
         tridiagonal_solve(1.0, d, du, b)
+    with pytest.raises(ValueError, match="axis = 2 is out of range"):
+        tridiagonal_solve(dl, d, du, b, axis=2)
 
 
 @pytest.mark.parametrize("name", ["plain_periodic", "plain_grooved", "lemon"])

@@ -30,13 +30,17 @@ import jax.numpy as jnp
 import numpy as np
 
 
-def _check_shapes(dl, d, du, b, *, cyclic):
+def _check_shapes(dl, d, du, b, *, cyclic, axis=-1):
     shapes = {"dl": jnp.shape(dl), "d": jnp.shape(d), "du": jnp.shape(du), "b": jnp.shape(b)}
+    nd = max(len(s) for s in shapes.values())
     if any(len(s) == 0 for s in shapes.values()):
-        raise ValueError(f"tridiagonal solve: every argument needs a last axis m, got {shapes}")
-    ms = {s[-1] for s in shapes.values()}
+        raise ValueError(f"tridiagonal solve: every argument needs an axis of m rows, got {shapes}")
+    if not -nd <= axis < nd:
+        raise ValueError(f"tridiagonal solve: axis = {axis} is out of range for {nd}-d arrays")
+    padded = [(1,) * (nd - len(s)) + s for s in shapes.values()]
+    ms = {s[axis] for s in padded}
     if len(ms) != 1:
-        raise ValueError(f"tridiagonal solve: the last axes (m) differ: {shapes}")
+        raise ValueError(f"tridiagonal solve: the row axes ({axis}) differ in length: {shapes}")
     (m,) = ms
     if cyclic and m < 3:
         raise ValueError(f"cyclic tridiagonal solve: need m >= 3 unknowns, got m = {m}")
@@ -182,8 +186,8 @@ def _solve_rows_jvp(cyclic, primals, tangents):
     return p, _apply(factors, r)
 
 
-def _solve(dl, d, du, b, cyclic):
-    _check_shapes(dl, d, du, b, cyclic=cyclic)
+def _solve(dl, d, du, b, cyclic, axis):
+    _check_shapes(dl, d, du, b, cyclic=cyclic, axis=axis)
     dtype = jnp.result_type(dl, d, du, b)
     if not jnp.issubdtype(dtype, jnp.inexact):
         dtype = jnp.result_type(float)
@@ -192,12 +196,12 @@ def _solve(dl, d, du, b, cyclic):
     shape = np.broadcast_shapes(*(a.shape for a in args))
     # Rows first, each argument at its own (broadcastable) size: coefficients shared by many
     # systems are not copied out, nor transposed at full size.
-    rows = [jnp.moveaxis(a.reshape((1,) * (nd - a.ndim) + a.shape), -1, 0) for a in args]
-    x = jnp.moveaxis(_solve_rows(*rows, cyclic), 0, -1)
+    rows = [jnp.moveaxis(a.reshape((1,) * (nd - a.ndim) + a.shape), axis, 0) for a in args]
+    x = jnp.moveaxis(_solve_rows(*rows, cyclic), 0, axis)
     return jnp.broadcast_to(x, shape)
 
 
-def tridiagonal_solve(dl, d, du, b):
+def tridiagonal_solve(dl, d, du, b, *, axis=-1):
     """Solve A x = b for a batch of tridiagonal systems (the Thomas algorithm).
 
     **Arguments:** each of shape `(..., m)`, broadcast against each other.
@@ -205,19 +209,22 @@ def tridiagonal_solve(dl, d, du, b):
     - `d`: the diagonal, `d[..., i]` = A[i, i].
     - `du`: the super-diagonal, `du[..., i]` = A[i, i + 1]; `du[..., m − 1]` is ignored.
     - `b`: the right-hand side (one per system; stack systems in the batch axes for more).
+    - `axis`: the axis of the m rows (the shapes above are for the default, the last). `axis=0`
+      is the kernel's own layout, with the systems side by side in each row: arrays built in it
+      are not transposed.
 
-    **Returns:** x, of the broadcast shape `(..., m)`.
+    **Returns:** x, of the broadcast shape of the arguments.
 
-    **Raises:** `ValueError` if the last axes differ or the shapes do not broadcast.
+    **Raises:** `ValueError` if the row axes differ in length or the shapes do not broadcast.
 
     Unlike `jax.lax.linalg.tridiagonal_solve`, `b` has no trailing right-hand-side axis. No
     pivoting: meant for diagonally dominant systems. Differentiable to any order; tangents reuse
     the factorisation (see the module docstring).
     """
-    return _solve(dl, d, du, b, cyclic=False)
+    return _solve(dl, d, du, b, False, axis)
 
 
-def cyclic_tridiagonal_solve(dl, d, du, b):
+def cyclic_tridiagonal_solve(dl, d, du, b, *, axis=-1):
     """Solve A x = b for a batch of cyclic (periodic) tridiagonal systems, by Sherman–Morrison.
 
     **Arguments:** each of shape `(..., m)` with m ≥ 3, broadcast against each other.
@@ -226,12 +233,13 @@ def cyclic_tridiagonal_solve(dl, d, du, b):
     - `du`: the super-diagonal, `du[..., i]` = A[i, i + 1]; `du[..., m − 1]` is the corner
       A[m − 1, 0].
     - `b`: the right-hand side.
+    - `axis`: the axis of the m rows, as for `tridiagonal_solve`.
 
-    **Returns:** x, of the broadcast shape `(..., m)`.
+    **Returns:** x, of the broadcast shape of the arguments.
 
     **Raises:** `ValueError` for m < 3, or if the shapes do not match as for `tridiagonal_solve`.
     """
-    return _solve(dl, d, du, b, cyclic=True)
+    return _solve(dl, d, du, b, True, axis)
 
 
 # ------------------------------------------------------------ the library path (test reference)
