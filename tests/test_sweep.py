@@ -163,19 +163,6 @@ arr = a.hopf_results.omega_th
 out = {"n_devices": len(devs), "sharded_on": len(arr.sharding.device_set)}
 for k in ("omega_th", "omega0", "re_c1", "l1", "mu2", "omega_bar_th", "sommerfeld_o", "status"):
     out[k] = [np.asarray(getattr(a, k)).tolist(), np.asarray(getattr(b, k)).tolist()]
-# Reynolds bearings are not sharded over CPU host devices (jaxlib's gtsv deadlock): by default the
-# sweep keeps to one device, and an explicit list of several raises.
-from rotorjax.analysis._sweep import _sweep_devices
-def lemon(point):
-    return rj.presets.jeffcott_from_groups(
-        gamma=point["gamma"], stiffness_bar=point["stiffness_bar"], grid=(8, 32))
-pn = {k: np.asarray(v) for k, v in params.items()}
-out["lemon_default_devices"] = len(_sweep_devices(lemon, pn, None)[0])
-try:
-    sweep(lemon, params, ranges, devices=devs, **kw)
-    out["lemon_explicit"] = "ran"
-except ValueError as e:
-    out["lemon_explicit"] = str(e)
 print("RESULT " + json.dumps(out))
 """
 
@@ -202,8 +189,6 @@ def test_sharded_sweep_equals_unsharded():
     line = next(ln for ln in run.stdout.splitlines() if ln.startswith("RESULT "))
     out = json.loads(line[len("RESULT ") :])
     assert out["n_devices"] == 4 and out["sharded_on"] == 4
-    assert out["lemon_default_devices"] == 1
-    assert "cannot be sharded over several CPU host devices" in out["lemon_explicit"]
     sa, sb = (np.asarray(x) for x in out["status"])
     np.testing.assert_array_equal(sa, sb)
     assert sa[1] == NO_CROSSING and np.sum(sa == FOUND) == 5

@@ -26,9 +26,9 @@ including `ShapeDtypeStruct.sharding`, and inside `shard_map` one side carries t
 the other none (lineax issue #185, open); while the sharded chunk is traced, lineax's structure
 comparison sees shape and dtype only (`_lineax_ignores_sharding`). On CPU host devices jaxlib's
 batched LAPACK kernels can deadlock when several host devices run them at once: there each device
-takes one point per chunk, and a model with finite-difference (Reynolds) bearings is not sharded
-(see `sweep`). The sharding is meant for accelerators. (Automatic SPMD partitioning,
-`NamedSharding` inputs to the jitted `vmap`, was tried and dropped: every batched Newton loop's
+takes one point per chunk (see `sweep`). Models with finite-difference (Reynolds) bearings shard
+like any other: their tridiagonal solves are pure JAX (`bearing/_tridiagonal.py`). (Automatic
+SPMD partitioning, `NamedSharding` inputs to the jitted `vmap`, was tried and dropped: every batched Newton loop's
 stopping test became a cross-device reduction, and on forced host devices the program
 deadlocked.) Multi-host: with `jax.distributed.initialize()` in each process (one per host),
 process `k = jax.process_index()` of `n = jax.process_count()` sweeps the slice `params[k::n]`
@@ -440,33 +440,15 @@ def _ranges(omega_range, n) -> np.ndarray:
     return np.ascontiguousarray(r)
 
 
-def _has_reynolds_bearing(make_system, params_np) -> bool:
-    from ..bearing._fdm import AbstractReynoldsBearing
-
-    point = jax.tree_util.tree_map(lambda x: jnp.asarray(x[0]), params_np)
-    system = make_system(point)
-    return any(isinstance(b, AbstractReynoldsBearing) for b in system.bearings)
-
-
-def _sweep_devices(make_system, params_np, devices):
+def _sweep_devices(devices):
     """The devices a sweep shards over, and the most points per device and chunk (None: no
     limit); see `sweep`'s `devices`."""
-    explicit = devices is not None
     devices = list(jax.devices() if devices is None else devices)
     if not devices:
         raise ValueError("devices = [] is invalid: give at least one JAX device (or None: all)")
-    if len(devices) > 1 and any(d.platform == "cpu" for d in devices):
-        if _has_reynolds_bearing(make_system, params_np):
-            if explicit:
-                raise ValueError(
-                    f"devices = {devices} is invalid for this model: a sweep with "
-                    "finite-difference (Reynolds) bearings cannot be sharded over several CPU "
-                    "host devices (jaxlib's batched tridiagonal solve deadlocks when two host "
-                    "devices run it at once); give one CPU device, or accelerators"
-                )
-            devices = devices[:1]
     on_host = len(devices) > 1 and any(d.platform == "cpu" for d in devices)
-    # One point per device: every LAPACK batch has one member, never split over the shared pool.
+    # One point per device: every LAPACK batch (eig) has one member, never split over the
+    # shared pool. The Reynolds films need no such care: their tridiagonal solves are pure JAX.
     return devices, (1 if on_host else None)
 
 
@@ -501,15 +483,14 @@ def sweep(
     - `devices`: the JAX devices each chunk is sharded over (default `jax.devices()`: all of
       them); a single device runs the chunk as one `vmap`. The results do not depend on it
       (to rounding: each device vectorises its own slice). On several CPU host devices
-      (`--xla_force_host_platform_device_count`) jaxlib's batched LAPACK kernels (eig, the
-      tridiagonal solve) split a batch over the CPU runtime's shared intra-op thread pool, and
-      with two host devices inside them at once both pool threads were seen blocked, each waiting
-      on work queued behind the other (a deadlock, 2 cores). So there each device takes one
-      point per chunk (every LAPACK batch then has one member, and the threshold scan's
-      eigenvalues are taken one speed at a time), and a model with finite-difference (Reynolds)
-      bearings, whose tridiagonal solves are batched over axial modes and pads whatever the
-      points, is not sharded: by default it runs on the first device, and an explicit list of
-      several CPU devices raises.
+      (`--xla_force_host_platform_device_count`) jaxlib's batched LAPACK kernels (eig)
+      split a batch over the CPU runtime's shared intra-op thread pool, and with two host devices
+      inside them at once both pool threads were seen blocked, each waiting on work queued behind
+      the other (a deadlock, 2 cores). So there each device takes one point per chunk (every
+      LAPACK batch then has one member, and the threshold scan's eigenvalues are taken one speed
+      at a time). Models with finite-difference (Reynolds) bearings are sharded too: their
+      tridiagonal solves are the pure-JAX kernel of `bearing/_tridiagonal.py`, not LAPACK (a
+      test runs such a sweep on 2 and 4 host devices under a multi-thread pool).
 
     - `verdict`: also the nonlinear verdict of every point with a Hopf point (benign, hard or
       subcritical, with Ω_fold, Ω_jump, Ω_limit: `rotorjax.analysis.nonlinear_verdict`, options
@@ -532,7 +513,7 @@ def sweep(
         chunk_size = min(n, 64)
     if int(chunk_size) < 1:
         raise ValueError(f"chunk_size = {chunk_size!r} is invalid: must be >= 1")
-    devices, max_per_device = _sweep_devices(make_system, params_np, devices)
+    devices, max_per_device = _sweep_devices(devices)
     n_dev = len(devices)
     mesh = Mesh(np.asarray(devices), (_AXIS,)) if n_dev > 1 else None
     per_device = int(math.ceil(int(chunk_size) / n_dev))
