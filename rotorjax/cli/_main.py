@@ -23,6 +23,7 @@ VERBS: list[tuple[str, str]] = [
     ("optimise", "rotorjax.cli._optimise_cmd"),
     ("simulate", "rotorjax.cli._simulate_cmd"),
     ("stability", "rotorjax.cli._stability_cmd"),
+    ("sweep", "rotorjax.cli._sweep_cmd"),
 ]
 """(verb, module) pairs, in the order `rotorjax --help` lists them."""
 

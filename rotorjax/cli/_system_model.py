@@ -465,7 +465,12 @@ def read_system_model(path) -> SystemModel:
     table or key, or a value outside its range, naming the key, the value and the valid range.
     """
     p, data = load_toml(path)
-    where = f"{p.name}: "
+    return system_model_from_data(data, f"{p.name}: ", str(p))
+
+
+def system_model_from_data(data: dict, where: str, source: str) -> SystemModel:
+    """`read_system_model` on a TOML table already read (`rotorjax sweep` edits one field of it
+    per point). `where` prefixes every error ("rotor.toml: "); `source` is recorded."""
     if "model" not in data:
         raise ModelError(
             f"{where}has no [model] table: give kind = " + " or ".join(repr(k) for k in KINDS)
@@ -495,5 +500,5 @@ def read_system_model(path) -> SystemModel:
         analysis=analysis,
         bearings=specs,
         bearing_nodes=nodes,
-        source=str(p),
+        source=source,
     )

@@ -39,7 +39,14 @@ def _x_values(result, x, k):
         return np.asarray(result.gamma[:, k], float), rf"$\Gamma_{{{k + 1}}}$"
     if x == "sommerfeld":
         return np.asarray(result.sommerfeld_o[:, k], float), rf"$S_{{o,{k + 1}}}$"
-    raise ValueError(f"x = {x!r} is invalid: must be 'gamma' or 'sommerfeld'")
+    params = result.params if isinstance(result.params, dict) else {}
+    if x in params and np.ndim(params[x]) == 1:
+        return np.asarray(params[x], float), str(x)
+    names = ", ".join(repr(n) for n in params if np.ndim(params[n]) == 1)
+    raise ValueError(
+        f"x = {x!r} is invalid: must be 'gamma', 'sommerfeld'"
+        + (f" or a swept parameter ({names})" if names else "")
+    )
 
 
 def _typed_line(ax, xs, ys, sup, sub, color, label):
@@ -83,7 +90,7 @@ def _legend_types(ax):
     ax.legend(handles, labels, fontsize=8)
 
 
-def _chart(results, labels, quantity, ylabel, bearing, xs_kinds, title, figsize, log_y):
+def _chart(results, labels, quantity, ylabel, bearing, xs_kinds, title, figsize, log_y, log_x=True):
     results, labels = _as_list(results, labels)
     fig, axes = _figure(len(xs_kinds), figsize)
     colors = [f"C{i}" for i in range(10)]
@@ -102,10 +109,11 @@ def _chart(results, labels, quantity, ylabel, bearing, xs_kinds, title, figsize,
                     name = f"line {k + 1}" if lab is None else f"{lab}, line {k + 1}"
                 _typed_line(ax, xv, yv, res.supercritical, res.subcritical, colors[c % 10], name)
                 c += 1
-        _log_x(ax)
+        if log_x:
+            _log_x(ax)
         if log_y:
             ax.set_yscale("log")
-        if bearing == "all":
+        if bearing == "all" and xkind in ("gamma", "sommerfeld"):
             xlabel = r"$\Gamma_k$" if xkind == "gamma" else r"$S_{o,k}$"
         ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
@@ -124,13 +132,15 @@ def threshold_chart(
     bearing=0,
     title: str | None = None,
     figsize=None,
+    log_x: bool = True,
 ):
     """Ω̄_th against Γ and against S_o (paper Figs. 6, 10, 11), sub- and supercritical stretches
     drawn distinctly.
 
     **Arguments:**
     - `results`: one `SweepResult` or a list (e.g. one per K̄, as in Fig. 6), with `labels`.
-    - `x`: "gamma", "sommerfeld", or a tuple of them (one panel each).
+    - `x`: "gamma", "sommerfeld", the name of a swept parameter (a key of `params` with one value
+      per point), or a tuple of them (one panel each); `log_x`: a logarithmic x axis.
     - `bearing`: the bearing k whose Γ_k, S_o,k and Ω̄_th,k = Ω_th √(c_b,k/g) are drawn, or "all"
       for one line per bearing ("line 1", "line 2": Figs. 10–11).
 
@@ -148,6 +158,7 @@ def threshold_chart(
         title,
         figsize,
         log_y=False,
+        log_x=log_x,
     )
 
 
@@ -159,6 +170,7 @@ def verdict_chart(
     bearing: int = 0,
     title: str | None = None,
     figsize=None,
+    log_x: bool = True,
 ):
     """The paper's Fig. 6 with the nonlinear verdict: beside each Ω̄_th line, the Ω̄_fold line below
     it on subcritical stretches (the lowest speed of a large whirl) and the Ω̄_jump line above it on
@@ -167,7 +179,8 @@ def verdict_chart(
     the size of a disturbance (below Ω_th) or the whirl jumps (above it).
 
     **Arguments:** `results`: a `SweepResult` from `sweep(..., verdict=True)`, or a list of them
-    (e.g. one per K̄) with `labels`; `x`: "gamma" or "sommerfeld"; `bearing`: the bearing k.
+    (e.g. one per K̄) with `labels`; `x`: "gamma", "sommerfeld" or a swept parameter's name (as
+    in `threshold_chart`); `bearing`: the bearing k; `log_x`: a logarithmic x axis.
 
     **Returns:** `matplotlib.figure.Figure`.
     """
@@ -208,7 +221,8 @@ def verdict_chart(
                 ax.fill_between(
                     xv, th, y, where=np.isfinite(y), color=color, alpha=0.15, linewidth=0
                 )
-    _log_x(ax)
+    if log_x:
+        _log_x(ax)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(r"$\bar\Omega = \Omega\sqrt{c_b/g}$")
     ax.grid(True, which="both", alpha=0.3)
