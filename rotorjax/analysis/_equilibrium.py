@@ -11,6 +11,7 @@ import optimistix as optx
 from jaxtyping import Array, Float
 
 from .. import _validation as v
+from .._compat import implicit_root
 from ..bearing._base import Scalar
 from ..bearing._static import static_position
 from ..system._base import AbstractSystem
@@ -96,16 +97,6 @@ class _ZeroRhsSolver(lx.AbstractLinearSolver):
         return self.inner.assume_full_rank()
 
 
-def _given_root(inputs):
-    _, y, _, _ = inputs  # (fn, y, args, while_loop): `ImplicitAdjoint.apply` adds the last
-    return y, None
-
-
-def _root_residual(root, _, inputs):
-    fn, _, args, _ = inputs
-    return fn(root, args)
-
-
 def _implicit_root(fn, y, args):
     """`y`, a root of `fn(·, args) = 0`, differentiable with respect to `args` by the implicit
     function theorem (optimistix `ImplicitAdjoint`, linearised at `y`, with `_ZeroRhsSolver`).
@@ -117,11 +108,7 @@ def _implicit_root(fn, y, args):
     exactly the one `optimistix.root_find` gives. Call it inside `filter_jit` (as the solves do),
     so that the leaves of `args` are arrays."""
     fn = eqx.filter_closure_convert(fn, y, args)
-    adjoint = optx.ImplicitAdjoint(linear_solver=_ZeroRhsSolver())
-    root, _ = adjoint.apply(
-        _given_root, _root_residual, (fn, jax.lax.stop_gradient(y), args), frozenset()
-    )
-    return root
+    return implicit_root(fn, jax.lax.stop_gradient(y), args, _ZeroRhsSolver())
 
 
 def _finite_or_zero(x):

@@ -58,6 +58,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, PartitionSpec
 
+from .._compat import lineax_ignores_sharding as _lineax_ignores_sharding
 from ..system._base import AbstractSystem
 from ._hopf import hopf
 from ._threshold import FOUND, STATUS_MESSAGES
@@ -155,40 +156,6 @@ def _chunk(make_system, params, ranges, n_scan, max_whirl_ratio, route, mesh=Non
     return eqx.combine(arrays, static[0])
 
 
-@contextlib.contextmanager
-def _lineax_ignores_sharding():
-    """While a sharded chunk is traced, lineax compares operand structures by shape and dtype only.
-
-    lineax's `structure_equal` keeps `ShapeDtypeStruct.sharding`, and inside `shard_map` the
-    vector carries the manual mesh's sharding while the operator's recorded structure has none, so
-    every linear solve (the Newton steps of optimistix) fails with "pytree does not match
-    out_structure" (lineax issue #185). The comparison is restored on exit; a lineax without this
-    helper is left alone."""
-    try:
-        import lineax._misc as lm
-    except ImportError:  # pragma: no cover - a future lineax
-        yield
-        return
-    original = getattr(lm, "strip_weak_dtype", None)
-    if original is None:  # pragma: no cover
-        yield
-        return
-
-    def strip(tree):
-        return jax.tree_util.tree_map(
-            lambda x: (
-                jax.ShapeDtypeStruct(x.shape, x.dtype) if type(x) is jax.ShapeDtypeStruct else x
-            ),
-            original(tree),
-        )
-
-    lm.strip_weak_dtype = strip
-    try:
-        yield
-    finally:
-        lm.strip_weak_dtype = original
-
-
 class SweepVerdict(eqx.Module):
     """The nonlinear verdict of every sweep point (`sweep(..., verdict=True)`; see
     `rotorjax.analysis.nonlinear_verdict`), NumPy arrays with leading axis N.
@@ -209,12 +176,17 @@ class SweepVerdict(eqx.Module):
     messages: list
 
 
+VERDICT_CHUNK = 16
+"""Points per compiled call of the batched verdict (the last chunk is padded)."""
+
+
 def sweep_verdict(result, progress: bool = True, **options) -> SweepVerdict:
-    """`nonlinear_verdict` at every point of a `SweepResult` with a Hopf point. The points share
-    one model structure, so the compiled harmonic-balance solves are reused; the points run one
-    after another (not under `vmap`). A point whose branch cannot be started is marked
-    "failed" with the reason, never raised."""
-    from .periodic import PeriodicOrbitError, nonlinear_verdict
+    """The nonlinear verdict at every point of a `SweepResult` with a Hopf point, as one compiled
+    program over the points (`rotorjax.analysis.periodic.batched_verdict`: the branch of cycles by
+    harmonic balance under `vmap`, a fixed step budget per point), `VERDICT_CHUNK` points per call.
+    `options` as in `batched_verdict` (those of `nonlinear_verdict`). A point whose branch cannot
+    be started is marked "failed" with the reason, never raised."""
+    from .periodic import batched_verdict
 
     n = len(result)
     nb = result.gamma.shape[1]
@@ -223,28 +195,31 @@ def sweep_verdict(result, progress: bool = True, **options) -> SweepVerdict:
     bars = {k: np.full((n, nb), np.nan) for k in ("omega_fold", "omega_jump")}
     messages = list(result.messages)
     idx = np.nonzero(result.found)[0]
+    chunk = min(len(idx), VERDICT_CHUNK)
+    n_chunks = int(math.ceil(len(idx) / chunk)) if len(idx) else 0
     bar = None
     if progress and len(idx) > 1:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=len(idx), unit="pt", desc="verdict", leave=False)
     try:
-        for i in idx:
-            h = result.hopf_result(i)
-            try:
-                v = nonlinear_verdict(h.system, h, **options)
-            except (ValueError, PeriodicOrbitError) as e:
-                outcome[i], messages[i] = "failed", f"no branch of cycles: {e}"
-            else:
-                outcome[i], messages[i] = v.outcome, v.message
+        for c in range(n_chunks):
+            sel = idx[c * chunk : (c + 1) * chunk]
+            pad = np.concatenate([sel, np.full(chunk - len(sel), sel[-1])])
+            h = jax.tree_util.tree_map(
+                lambda x, pad=pad: x[pad] if eqx.is_array(x) else x, result.hopf_results
+            )
+            verdicts, _ = batched_verdict(h, **options)
+            for i, v in zip(sel, verdicts):
+                outcome[i], messages[i] = v["outcome"], v["message"]
                 for k in w:
-                    w[k][i] = getattr(v, k)
+                    w[k][i] = v[k]
+                system = result.hopf_result(i).system
                 for k in bars:
-                    om = getattr(v, k)
-                    if np.isfinite(om):
-                        bars[k][i] = [float(h.system.speed_bar(om, j)) for j in range(nb)]
+                    if np.isfinite(v[k]):
+                        bars[k][i] = [float(system.speed_bar(v[k], j)) for j in range(nb)]
             if bar is not None:
-                bar.update(1)
+                bar.update(len(sel))
     finally:
         if bar is not None:
             bar.close()
@@ -494,8 +469,8 @@ def sweep(
 
     - `verdict`: also the nonlinear verdict of every point with a Hopf point (benign, hard or
       subcritical, with Ω_fold, Ω_jump, Ω_limit: `rotorjax.analysis.nonlinear_verdict`, options
-      from `verdict_options`), in `SweepResult.verdict`. It continues each point's branch of
-      cycles by harmonic balance, one point after another.
+      from `verdict_options`), in `SweepResult.verdict`. It continues every point's branch of
+      cycles by harmonic balance in one compiled program under `vmap` (`batched_verdict`).
 
     **Returns:** `SweepResult`. Failed points are marked by `status`, never raised.
     """

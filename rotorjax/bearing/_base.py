@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import abc
-import copy
 
 import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .. import _dimensionless as dimensionless
+from .._compat import replace_static_field
 
 Scalar = Float[Array, ""]
 
@@ -75,9 +75,7 @@ def without_shell_check(bearing: AbstractBearing) -> AbstractBearing:
     inside it. The solver must then check its converged state itself and report (the equilibrium
     and threshold solves do).
     """
-    new = copy.copy(bearing)
-    object.__setattr__(new, "check_shell", False)
-    return new
+    return replace_static_field(bearing, "check_shell", False)
 
 
 def eccentricity(x, y):

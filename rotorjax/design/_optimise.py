@@ -41,6 +41,7 @@ import jax.numpy as jnp
 import numpy as np
 import optimistix as optx
 
+from .._compat import minimiser_aux, minimiser_terminated, minimiser_value
 from ..system._base import AbstractSystem
 from ._parameters import DesignParameter, as_parameter
 from ._quantities import (
@@ -429,13 +430,13 @@ def optimise(
             n_eval += 1
             if not hist_z or not np.array_equal(np.asarray(y), hist_z[-1]):
                 hist_z.append(np.asarray(y))
-                hist_vals.append(np.asarray(state.aux))
-                hist_merit.append(float(state.f_info.f))
+                hist_vals.append(np.asarray(minimiser_aux(state)))
+                hist_merit.append(float(minimiser_value(state)))
                 hist_outer.append(outer)
-            if bool(state.terminate):
+            if bool(minimiser_terminated(state)):
                 converged_inner = True
                 break
-        vals = np.asarray(state.aux)
+        vals = np.asarray(minimiser_aux(state))
         if nc == 0:
             break
         g = np.asarray(problem.violations(jnp.asarray(vals)))
