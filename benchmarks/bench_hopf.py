@@ -22,9 +22,9 @@ in tests/test_hopf.py) is reported for accuracy.
     .venv/bin/python benchmarks/bench_hopf.py --xla-defaults   # XLA's default optimisation
     .venv/bin/python benchmarks/bench_hopf.py --threads 2      # a 2-thread XLA CPU pool
 
-XLA's CPU pool has one thread by default, as `import rotorjax` sets it (`NPROC=1`, the guard
-against jaxlib's gtsv deadlock; see rotorjax/_xla.py). `--threads 2` gives every method, the
-batched FD included, both cores of a 2-core host, at the risk of that deadlock.
+XLA's CPU pool has one thread by default, as this script sets it (`NPROC=1` where unset, by
+`apply_safe_cpu_flags`; see rotorjax/_xla.py), so that figures compare with earlier runs.
+`--threads 2` gives every method, the batched FD included, both cores of a 2-core host.
 
 Output: a table on stdout and benchmarks/out/hopf.json.
 """
