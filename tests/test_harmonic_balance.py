@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import warnings
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -433,3 +434,47 @@ def test_sweep_verdict_and_chart(tmp_path):
     fig = plot.verdict_chart(r, "K̄ = 5")
     fig.savefig(tmp_path / "verdict.png")
     assert len(fig.axes[0].lines) >= 2
+
+
+@pytest.mark.slow
+def test_batched_verdict_equals_the_sequential_one(lemon_super, lemon_sub, super_verdict):
+    """`batched_verdict` (one compiled program under vmap, a fixed step budget) on the demo's two
+    designs and a third whose speed range ends after its first cycles: the recorded cycles of the
+    first two are the sequential branch's (same steps, same corrector), the outcomes agree, and
+    the fold speeds agree to 5e-4 relative. The batch reads a fold off the parabola through the
+    three cycles around the turn, the sequential continuation corrects extra cycles onto it; 5e-4
+    is the change of the subcritical Ω_fold from 16 to 24 harmonics, so within the harmonics'
+    own resolution. The third point stops on its range and leaves the other two untouched."""
+    import equinox as eqx
+
+    from rotorjax.analysis import batched_verdict
+
+    hs = (lemon_super, lemon_sub, lemon_super)
+
+    def stack(*xs):
+        return jnp.stack(xs) if eqx.is_array(xs[0]) else xs[0]
+
+    batch = jax.tree_util.tree_map(stack, *hs)
+    w = np.array([float(h.omega_th) for h in hs])
+    rng = np.stack([0.3 * w, 2.0 * w], axis=1)
+    rng[2, 1] = 1.008 * w[2]  # past the first two cycles (1.0027, 1.0061 Ω_th), before the third
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        out, rec = batched_verdict(batch, omega_range=rng, max_points=30, n_harmonics=16)
+        seq_sub = nonlinear_verdict(lemon_sub.system, lemon_sub, max_points=30, n_harmonics=16)
+    seq = (super_verdict, seq_sub)
+    for i, v in enumerate(seq):
+        keep = rec.recorded[i]
+        b = v.branch
+        n = min(int(keep.sum()), len(b))
+        np.testing.assert_allclose(rec.omega[i][keep][:n], b.omega[:n], rtol=1e-8)
+        np.testing.assert_allclose(rec.amplitude[i][keep][:n], b.amplitude[:n], rtol=1e-6)
+        np.testing.assert_array_equal(rec.spectral_radius[i][keep][:n] < 1, b.stable[:n])
+        assert out[i]["outcome"] == v.outcome
+    assert out[0]["outcome"] == "hard" and out[1]["outcome"] == "subcritical"
+    np.testing.assert_allclose(out[0]["omega_jump"], super_verdict.omega_jump, rtol=5e-4)
+    np.testing.assert_allclose(out[1]["omega_fold"], seq_sub.omega_fold, rtol=5e-4)
+    assert int(rec.recorded[2].sum()) == 2 and out[2]["outcome"] == "undetermined"
+    assert "Ω left omega_range" in out[2]["message"]
+    with pytest.raises(ValueError, match="hopf_results is invalid"):
+        batched_verdict(lemon_super)

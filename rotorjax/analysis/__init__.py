@@ -60,6 +60,7 @@ from .periodic import (
     PeriodicOrbit as PeriodicOrbit,
     PeriodicOrbitError as PeriodicOrbitError,
     VectorField as VectorField,
+    batched_verdict as batched_verdict,
     continue_cycles as continue_cycles,
     harmonic_balance as harmonic_balance,
     nonlinear_verdict as nonlinear_verdict,

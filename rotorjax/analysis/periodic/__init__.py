@@ -2,6 +2,7 @@
 along it (folds, period doubling, Neimark–Sacker), the stability envelope and the nonlinear verdict.
 """
 
+from ._batch_verdict import BranchRecord as BranchRecord, batched_verdict as batched_verdict
 from ._continuation import continue_cycles as continue_cycles
 from ._envelope import Envelope as Envelope, stability_envelope as stability_envelope
 from ._events import BranchEvent as BranchEvent, CycleBranch as CycleBranch

@@ -22,7 +22,7 @@ import equinox as eqx
 import numpy as np
 
 from ._continuation import continue_cycles
-from ._events import NEIMARK_SACKER, PERIOD_DOUBLING, CycleBranch
+from ._events import FOLD, NEIMARK_SACKER, PERIOD_DOUBLING, CycleBranch
 
 BENIGN, HARD, SUBCRITICAL, UNDETERMINED = "benign", "hard", "subcritical", "undetermined"
 DEFAULT_AMPLITUDE_LIMIT = 0.3  # × c_b
@@ -69,14 +69,12 @@ def _crossing(x0, x1, y0, y1, level):
     return float(x0 + (level - y0) * (x1 - x0) / (y1 - y0))
 
 
-def _stable_amplitude_at(branch, start, omega):
+def _stable_amplitude_at(om, amp, st, trunc, start, omega, stop_reason):
     """The amplitude of a stable stretch of the branch (points ≥ start) that covers `omega`, and
     None; or NaN and the reason (none found, or found only on orbits that the harmonics do not
     resolve: truncation error > RESOLVED_TRUNCATION, where the multipliers are not trusted)."""
-    om, amp, st = branch.omega, branch.amplitude, branch.stable
-    trunc = np.array([o.truncation_error for o in branch.orbits])
     unresolved = None
-    for k in range(max(start, 1), len(branch)):
+    for k in range(max(start, 1), len(om)):
         if st[k] and st[k - 1] and min(om[k - 1], om[k]) <= omega <= max(om[k - 1], om[k]):
             t = float(np.nanmax(trunc[k - 1 : k + 1]))
             if not t <= RESOLVED_TRUNCATION:
@@ -89,64 +87,69 @@ def _stable_amplitude_at(branch, start, omega):
             f"a stable cycle there is not resolved by the harmonics (truncation error "
             f"{unresolved:.2g} > {RESOLVED_TRUNCATION:g}): raise n_harmonics"
         )
-    return math.nan, f"no large stable cycle found before the branch stopped ({branch.stop_reason})"
+    return math.nan, f"no large stable cycle found before the branch stopped ({stop_reason})"
 
 
-def verdict_from_branch(branch: CycleBranch, amplitude_limit: float) -> NonlinearVerdict:
-    """Read the verdict off a branch continued from a Hopf point (module docstring)."""
-    h = branch.hopf
-    w_th = float(branch.omega_th)
-    om, amp, st = branch.omega, branch.amplitude, branch.stable
+def read_verdict(
+    om, amp, st, trunc, fold, events, supercritical, w_th, amplitude_limit, stop_reason
+) -> dict:
+    """The verdict from a branch's cycles (module docstring), as the fields of `NonlinearVerdict`
+    without `branch`.
+
+    **Arguments:** per cycle in branch order, `om` [rad/s], `amp` [m], `st` (stable), `trunc`
+    (truncation error, NaN for shooting); `fold`: `(index, Ω, amplitude)` of the first fold or
+    None; `events`: `(index, kind, Ω)` of the period doublings and Neimark–Sacker points;
+    `supercritical` (the sign of l1); `w_th` Ω_th [rad/s]; `amplitude_limit` [m];
+    `stop_reason`: why the branch ended, in words."""
+    om, amp, st = np.asarray(om, float), np.asarray(amp, float), np.asarray(st, bool)
     nan = math.nan
     fields = dict(
-        omega_th=w_th,
+        omega_th=float(w_th),
         omega_fold=nan,
         omega_jump=nan,
         omega_limit=nan,
         amplitude_limit=float(amplitude_limit),
         jump_amplitude=nan,
         jump_omega=nan,
-        branch=branch,
     )
-    first_fold = branch.folds[0] if branch.folds else None
-    if not bool(h.supercritical):
-        end = first_fold.index if first_fold is not None else len(branch) - 1
+    n = len(om)
+    if not supercritical:
+        end = fold[0] if fold is not None else n - 1
         keep = (om[: end + 1] < w_th) & ~st[: end + 1]
         env_om, env_amp = list(om[: end + 1][keep]), list(amp[: end + 1][keep])
-        if first_fold is not None:
-            env_om.append(first_fold.omega)
-            env_amp.append(first_fold.amplitude)
+        if fold is not None:
+            env_om.append(fold[1])
+            env_amp.append(fold[2])
         env_om.append(w_th)
         env_amp.append(0.0)
         order = np.argsort(env_om)
         fields.update(
             envelope_omega=np.asarray(env_om)[order], envelope_amplitude=np.asarray(env_amp)[order]
         )
-        if first_fold is None:
+        if fold is None:
             msg = (
                 "subcritical: the unstable cycles reach the end of the branch without a fold "
-                f"({branch.stop_reason}); a disturbance beyond the envelope drives the rotor "
-                "there"
+                f"({stop_reason}); a disturbance beyond the envelope drives the rotor there"
             )
         else:
-            a, why = _stable_amplitude_at(branch, first_fold.index, w_th)
-            fields.update(omega_fold=float(first_fold.omega), jump_amplitude=a, jump_omega=w_th)
+            a, why = _stable_amplitude_at(om, amp, st, trunc, fold[0], w_th, stop_reason)
+            fields.update(omega_fold=float(fold[1]), jump_amplitude=a, jump_omega=w_th)
             msg = (
-                f"subcritical: fold of cycles at Ω_fold = {first_fold.omega:.6g} rad/s "
-                f"({first_fold.omega / w_th:.4f} Ω_th), the lowest speed of a large whirl; "
+                f"subcritical: fold of cycles at Ω_fold = {fold[1]:.6g} rad/s "
+                f"({fold[1] / w_th:.4f} Ω_th), the lowest speed of a large whirl; "
                 + (
                     f"past Ω_th the rotor jumps to a stable cycle of semi-amplitude {a:.4g} m"
                     if why is None
                     else f"the cycle it jumps to at Ω_th: {why}"
                 )
             )
-        return NonlinearVerdict(outcome=SUBCRITICAL, message=msg, **fields)
+        return dict(outcome=SUBCRITICAL, message=msg, **fields)
 
     # supercritical: follow the small stable cycle
     stop = None  # (kind, index)
-    for k in range(1, len(branch)):
+    for k in range(1, n):
         # a fold is a multiplier through +1: the stability change at the turn is the fold
-        if first_fold is not None and k >= first_fold.index:
+        if fold is not None and k >= fold[0]:
             stop = ("fold", k)
             break
         if amp[k] >= amplitude_limit:
@@ -156,14 +159,14 @@ def verdict_from_branch(branch: CycleBranch, amplitude_limit: float) -> Nonlinea
             stop = ("stability", k)
             break
     k = 0 if stop is None else stop[1]
-    small = slice(0, (k if stop is not None else len(branch)))
+    small = slice(0, (k if stop is not None else n))
     fields.update(envelope_omega=np.asarray(om[small]), envelope_amplitude=np.asarray(amp[small]))
     if stop is None:
         msg = (
             "undetermined: the branch stopped before its stable cycle folded, lost stability or "
-            f"reached amplitude_limit = {amplitude_limit:.4g} m ({branch.stop_reason})"
+            f"reached amplitude_limit = {amplitude_limit:.4g} m ({stop_reason})"
         )
-        return NonlinearVerdict(outcome=UNDETERMINED, message=msg, **fields)
+        return dict(outcome=UNDETERMINED, message=msg, **fields)
     kind, k = stop
     if kind == "limit":
         w = _crossing(om[k - 1], om[k], amp[k - 1], amp[k], amplitude_limit)
@@ -172,22 +175,20 @@ def verdict_from_branch(branch: CycleBranch, amplitude_limit: float) -> Nonlinea
             f"benign: the stable cycle grows smoothly to amplitude_limit = {amplitude_limit:.4g} m "
             f"at Ω = {w:.6g} rad/s ({w / w_th:.4f} Ω_th)"
         )
-        return NonlinearVerdict(outcome=BENIGN, message=msg, **fields)
+        return dict(outcome=BENIGN, message=msg, **fields)
     if kind == "fold":
-        w_jump = float(first_fold.omega)
+        w_jump = float(fold[1])
         how = f"folds at Ω_jump = {w_jump:.6g} rad/s"
-        after = first_fold.index
+        after = fold[0]
     else:
-        ev = [
-            e for e in branch.events if e.index == k and e.kind in (NEIMARK_SACKER, PERIOD_DOUBLING)
-        ]
-        w_jump = float(ev[0].omega) if ev else float(0.5 * (om[k - 1] + om[k]))
+        ev = [e for e in events if e[0] == k and e[1] in (NEIMARK_SACKER, PERIOD_DOUBLING)]
+        w_jump = float(ev[0][2]) if ev else float(0.5 * (om[k - 1] + om[k]))
         how = (
-            f"loses stability ({ev[0].kind.replace('_', '–') if ev else 'a multiplier leaves the unit circle'}) "
+            f"loses stability ({ev[0][1].replace('_', '–') if ev else 'a multiplier leaves the unit circle'}) "
             f"at Ω_jump = {w_jump:.6g} rad/s"
         )
         after = k
-    a, why = _stable_amplitude_at(branch, after + 1, w_jump)
+    a, why = _stable_amplitude_at(om, amp, st, trunc, after + 1, w_jump, stop_reason)
     fields.update(omega_jump=w_jump, jump_amplitude=a, jump_omega=w_jump)
     msg = (
         f"hard: the small stable cycle {how} ({w_jump / w_th:.4f} Ω_th) before reaching "
@@ -198,7 +199,25 @@ def verdict_from_branch(branch: CycleBranch, amplitude_limit: float) -> Nonlinea
             else f"what it jumps to: {why}; the rotor may reach the bearing wall"
         )
     )
-    return NonlinearVerdict(outcome=HARD, message=msg, **fields)
+    return dict(outcome=HARD, message=msg, **fields)
+
+
+def verdict_from_branch(branch: CycleBranch, amplitude_limit: float) -> NonlinearVerdict:
+    """Read the verdict off a branch continued from a Hopf point (module docstring)."""
+    f = branch.folds[0] if branch.folds else None
+    fields = read_verdict(
+        branch.omega,
+        branch.amplitude,
+        branch.stable,
+        np.array([o.truncation_error for o in branch.orbits]),
+        None if f is None else (f.index, f.omega, f.amplitude),
+        [(e.index, e.kind, e.omega) for e in branch.events if e.kind != FOLD],
+        bool(branch.hopf.supercritical),
+        float(branch.omega_th),
+        amplitude_limit,
+        branch.stop_reason,
+    )
+    return NonlinearVerdict(branch=branch, **fields)
 
 
 def nonlinear_verdict(
