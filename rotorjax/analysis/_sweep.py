@@ -58,6 +58,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, PartitionSpec
 
+from .._compat import lineax_ignores_sharding as _lineax_ignores_sharding
 from ..system._base import AbstractSystem
 from ._hopf import hopf
 from ._threshold import FOUND, STATUS_MESSAGES
@@ -153,40 +154,6 @@ def _chunk(make_system, params, ranges, n_scan, max_whirl_ratio, route, mesh=Non
         local, mesh=mesh, in_specs=(spec, spec), out_specs=spec, check_vma=False
     )(params, ranges)
     return eqx.combine(arrays, static[0])
-
-
-@contextlib.contextmanager
-def _lineax_ignores_sharding():
-    """While a sharded chunk is traced, lineax compares operand structures by shape and dtype only.
-
-    lineax's `structure_equal` keeps `ShapeDtypeStruct.sharding`, and inside `shard_map` the
-    vector carries the manual mesh's sharding while the operator's recorded structure has none, so
-    every linear solve (the Newton steps of optimistix) fails with "pytree does not match
-    out_structure" (lineax issue #185). The comparison is restored on exit; a lineax without this
-    helper is left alone."""
-    try:
-        import lineax._misc as lm
-    except ImportError:  # pragma: no cover - a future lineax
-        yield
-        return
-    original = getattr(lm, "strip_weak_dtype", None)
-    if original is None:  # pragma: no cover
-        yield
-        return
-
-    def strip(tree):
-        return jax.tree_util.tree_map(
-            lambda x: (
-                jax.ShapeDtypeStruct(x.shape, x.dtype) if type(x) is jax.ShapeDtypeStruct else x
-            ),
-            original(tree),
-        )
-
-    lm.strip_weak_dtype = strip
-    try:
-        yield
-    finally:
-        lm.strip_weak_dtype = original
 
 
 class SweepVerdict(eqx.Module):
