@@ -478,3 +478,38 @@ def test_batched_verdict_equals_the_sequential_one(lemon_super, lemon_sub, super
     assert "Ω left omega_range" in out[2]["message"]
     with pytest.raises(ValueError, match="hopf_results is invalid"):
         batched_verdict(lemon_super)
+
+
+@pytest.mark.slow
+def test_benign_verdict_confirmed_by_simulation():
+    """A benign design (K̄ = 5, Γ = 5, 8×32, H = 16): its stable cycle grows smoothly past
+    0.3 c_b. Simulated at a branch cycle of 0.68 c_b (about 1.037 Ω_th, far past the normal
+    form's reach and past where the demo's hard design jumps), a start at half its amplitude
+    grows and settles on it: amplitude within 1%, frequency within 0.1% (as the supercritical
+    settling test), after 12 relaxation times (the offset shrinks by e^−12)."""
+    s = jeffcott_from_groups(gamma=5.0, stiffness_bar=5.0, grid=(8, 32))
+    h = hopf(s, (20.0, 20000.0), n_scan=40)
+    c = float(s.bearings[0].clearance)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        v = nonlinear_verdict(s, h, n_harmonics=16)
+    assert v.outcome == "benign" and float(h.omega_th) < v.omega_limit < 1.02 * float(h.omega_th)
+    b = v.branch
+    # the small cycles up to the limit are stable, and so is every cycle up to 0.68 c_b
+    k = int(np.argmin(np.abs(b.amplitude / c - 0.68)))
+    assert np.all(b.stable[: k + 1]) and b.orbits[k].truncation_error < 1e-4
+    o = b.orbits[k]
+    omega = float(o.omega)
+    tau = o.period / -np.log(o.spectral_radius)
+    print(
+        f"\nΩ = {omega / float(h.omega_th):.4f} Ω_th, cycle {o.amplitude / c:.3f} c_b, τ = {tau:.3f} s"
+    )
+    q_eq = equilibrium(s, omega).q
+    q0 = q_eq + 0.5 * (o.state - q_eq)
+    n_periods = int(np.ceil(12 * tau / o.period))
+    amp, freq = _settled(s, omega, q0, n_periods * o.period, n_periods * 24, o.period)
+    print(
+        f"simulated {amp / c:.5f} c_b, {freq:.6f} rad/s; HB {o.amplitude / c:.5f} c_b, {o.frequency:.6f}"
+    )
+    assert abs(amp / o.amplitude - 1) < 0.01
+    assert abs(freq / o.frequency - 1) < 1e-3

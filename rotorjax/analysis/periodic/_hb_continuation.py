@@ -58,6 +58,12 @@ def hb_arclength(problem, Z_pred, tangent, C_prev, ref, cfg: HBConfig):
     return z, ok, res, sol.stats["num_steps"]
 
 
+def _reference(*xs):
+    """The (Ω_ref, ω_ref, Ω_scale) of `hb_arclength` as strongly typed float arrays, so that every
+    caller (Python or NumPy floats) hits the same compiled program."""
+    return tuple(jnp.asarray(float(x), dtype=jnp.result_type(float)) for x in xs)
+
+
 def _pack(o, H, ref):
     omega_ref, whirl_ref, omega_scale = (float(x) for x in ref)
     C = np.asarray(o.harmonics)
@@ -91,7 +97,7 @@ def continue_cycles_hb(
     omega_scale = float(omega_scale)
     if not omega_scale > 0:
         raise ValueError(f"omega_scale = {omega_scale!r} is invalid: must be > 0")
-    ref = (jnp.asarray(omega_ref), jnp.asarray(whirl_ref), jnp.asarray(omega_scale))
+    ref = _reference(omega_ref, whirl_ref, omega_scale)
 
     def finish(z, ok, res, steps):
         C, w = _unpack(jnp.asarray(z), H, n)
@@ -202,7 +208,7 @@ def pinned_start(problem, guess, omega, hb: HBConfig):
     (the zero-amplitude solution satisfies the balance too); this one cannot."""
     C0, w0 = _coefficients_from_guess(problem, guess, omega, hb.n_harmonics)
     scale = 0.1 * abs(omega) if problem.system is not None else 1.0
-    ref = (jnp.asarray(omega), jnp.asarray(w0), jnp.asarray(scale))
+    ref = _reference(omega, w0, scale)
     Z = np.concatenate([C0.reshape(-1), [1.0, 0.0]])
     t = np.concatenate([np.concatenate([np.zeros_like(C0[:1]), C0[1:]]).reshape(-1), [0.0, 0.0]])
     t = t / np.linalg.norm(t)
