@@ -224,22 +224,44 @@ def sweep_verdict_bench(n_points=16):
             lambda: sweep(make, params, rng, n_scan=40, progress=False, verdict=True)
         )
     outcomes = {k: int(np.sum(r.verdict.outcome == k)) for k in set(r.verdict.outcome)}
+    # the two verdict methods on the same table: one compiled vmap over the points (the
+    # accelerator's default) and nonlinear_verdict point by point (the CPU's default)
+    from rotorjax.analysis._sweep import _verdict_method, sweep_verdict
+
+    timed = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for method in ("sequential", "batched"):
+            timed[method] = _timed_twice(
+                lambda method=method: sweep_verdict(r, progress=False, method=method)
+            )
+    vb, vs = timed["batched"][2], timed["sequential"][2]
+    same = int(np.sum(vb.outcome == vs.outcome))
     doc = dict(
         points=n_points,
         plain_s=t_plain,
         plain_compile_s=f_plain - t_plain,
         verdict_s=t_v,
         verdict_compile_s=f_v - t_v,
+        verdict_method=_verdict_method("auto"),
         plain_points_per_s=n_points / t_plain,
         verdict_points_per_s=n_points / t_v,
         overhead=t_v / t_plain,
         outcomes=outcomes,
+        sequential_s=timed["sequential"][1],
+        batched_s=timed["batched"][1],
+        batched_compile_s=timed["batched"][0] - timed["batched"][1],
+        batched_over_sequential=timed["batched"][1] / timed["sequential"][1],
+        outcomes_equal=f"{same}/{n_points}",
     )
     print(
         f"sweep, {n_points} Γ points at 8×32: plain {n_points / t_plain:.2f} points/s "
         f"({t_plain:.2f} s, compile {f_plain - t_plain:.1f} s); with verdict "
-        f"{n_points / t_v:.2f} points/s ({t_v:.2f} s, compile {f_v - t_v:.1f} s): "
-        f"{t_v / t_plain:.1f}× the plain sweep; outcomes {outcomes}",
+        f"({doc['verdict_method']}) {n_points / t_v:.2f} points/s ({t_v:.2f} s, compile "
+        f"{f_v - t_v:.1f} s): {t_v / t_plain:.1f}× the plain sweep; outcomes {outcomes}. "
+        f"The verdict alone: sequential {doc['sequential_s']:.2f} s, batched (vmap) "
+        f"{doc['batched_s']:.2f} s (compile {doc['batched_compile_s']:.1f} s), "
+        f"batched/sequential {doc['batched_over_sequential']:.2f}; outcomes equal {same}/{n_points}",
         flush=True,
     )
     return doc

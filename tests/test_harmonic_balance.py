@@ -431,6 +431,16 @@ def test_sweep_verdict_and_chart(tmp_path):
             )
     row = r.rows()[0]
     assert row["outcome"] == "hard" and row["omega_jump"] == pytest.approx(v.omega_jump[0])
+    # the batched program (the accelerator's choice) gives the same outcomes and fold speeds to
+    # the accuracy of its parabola fit (see test_batched_verdict_equals_the_sequential_one)
+    from rotorjax.analysis._sweep import sweep_verdict
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        vb = sweep_verdict(r, progress=False, method="batched")
+    assert list(vb.outcome) == list(v.outcome)
+    for key in ("omega_fold", "omega_jump", "omega_limit"):
+        np.testing.assert_allclose(getattr(vb, key), getattr(v, key), rtol=5e-4)
     fig = plot.verdict_chart(r, "K̄ = 5")
     fig.savefig(tmp_path / "verdict.png")
     assert len(fig.axes[0].lines) >= 2

@@ -178,16 +178,36 @@ class SweepVerdict(eqx.Module):
 
 VERDICT_CHUNK = 16
 """Points per compiled call of the batched verdict (the last chunk is padded)."""
+VERDICT_METHODS = ("auto", "batched", "sequential")
 
 
-def sweep_verdict(result, progress: bool = True, **options) -> SweepVerdict:
-    """The nonlinear verdict at every point of a `SweepResult` with a Hopf point, as one compiled
-    program over the points (`rotorjax.analysis.periodic.batched_verdict`: the branch of cycles by
-    harmonic balance under `vmap`, a fixed step budget per point), `VERDICT_CHUNK` points per call.
-    `options` as in `batched_verdict` (those of `nonlinear_verdict`). A point whose branch cannot
-    be started is marked "failed" with the reason, never raised."""
-    from .periodic import batched_verdict
+def _verdict_method(method: str) -> str:
+    """ "auto": "sequential" on CPU, "batched" on an accelerator. On CPU a batch does no better
+    than one point after another (measured: `benchmarks/README.md`, section 4 of
+    `bench_periodic.py`), and the batch runs every point until the last one stops."""
+    if method not in VERDICT_METHODS:
+        raise ValueError(
+            f"method = {method!r} is invalid: must be one of "
+            + ", ".join(repr(m) for m in VERDICT_METHODS)
+        )
+    if method == "auto":
+        return "sequential" if jax.default_backend() == "cpu" else "batched"
+    return method
 
+
+def sweep_verdict(result, progress: bool = True, method: str = "auto", **options) -> SweepVerdict:
+    """The nonlinear verdict at every point of a `SweepResult` with a Hopf point.
+
+    `method="batched"`: one compiled program over the points
+    (`rotorjax.analysis.periodic.batched_verdict`: every branch of cycles by harmonic balance under
+    `vmap`), `VERDICT_CHUNK` points per call. `method="sequential"`: `nonlinear_verdict` point by
+    point (one compiled program too, reused; its folds are corrected onto the turn). `"auto"`
+    (default) takes the sequential one on CPU and the batched one on an accelerator
+    (`_verdict_method`). `options` as in `nonlinear_verdict`. A point whose branch cannot be
+    started is marked "failed" with the reason, never raised."""
+    from .periodic import PeriodicOrbitError, batched_verdict, nonlinear_verdict
+
+    method = _verdict_method(method)
     n = len(result)
     nb = result.gamma.shape[1]
     outcome = np.full(n, "none", dtype=object)
@@ -195,22 +215,44 @@ def sweep_verdict(result, progress: bool = True, **options) -> SweepVerdict:
     bars = {k: np.full((n, nb), np.nan) for k in ("omega_fold", "omega_jump")}
     messages = list(result.messages)
     idx = np.nonzero(result.found)[0]
-    chunk = min(len(idx), VERDICT_CHUNK)
-    n_chunks = int(math.ceil(len(idx) / chunk)) if len(idx) else 0
+
+    def sequential(sel):
+        out = []
+        for i in sel:
+            h = result.hopf_result(i)
+            try:
+                v = nonlinear_verdict(h.system, h, **options)
+            except (ValueError, PeriodicOrbitError) as e:
+                out.append(
+                    dict(
+                        outcome="failed",
+                        message=f"no branch of cycles: {e}",
+                        **{k: math.nan for k in w},
+                    )
+                )
+            else:
+                out.append(
+                    dict(outcome=v.outcome, message=v.message, **{k: getattr(v, k) for k in w})
+                )
+        return out
+
+    def batched(sel):
+        chunk = min(len(idx), VERDICT_CHUNK)
+        pad = np.concatenate([sel, np.full(chunk - len(sel), sel[-1])])
+        h = jax.tree_util.tree_map(lambda x: x[pad] if eqx.is_array(x) else x, result.hopf_results)
+        return batched_verdict(h, **options)[0][: len(sel)]
+
+    step = VERDICT_CHUNK if method == "batched" else 1
     bar = None
     if progress and len(idx) > 1:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=len(idx), unit="pt", desc="verdict", leave=False)
     try:
-        for c in range(n_chunks):
-            sel = idx[c * chunk : (c + 1) * chunk]
-            pad = np.concatenate([sel, np.full(chunk - len(sel), sel[-1])])
-            h = jax.tree_util.tree_map(
-                lambda x, pad=pad: x[pad] if eqx.is_array(x) else x, result.hopf_results
-            )
-            verdicts, _ = batched_verdict(h, **options)
-            for i, v in zip(sel, verdicts):
+        for c in range(0, len(idx), step):
+            sel = idx[c : c + step]
+            verdicts = batched(sel) if method == "batched" else sequential(sel)
+            for i, v in zip(sel, verdicts, strict=True):
                 outcome[i], messages[i] = v["outcome"], v["message"]
                 for k in w:
                     w[k][i] = v[k]
@@ -469,8 +511,10 @@ def sweep(
 
     - `verdict`: also the nonlinear verdict of every point with a Hopf point (benign, hard or
       subcritical, with Ω_fold, Ω_jump, Ω_limit: `rotorjax.analysis.nonlinear_verdict`, options
-      from `verdict_options`), in `SweepResult.verdict`. It continues every point's branch of
-      cycles by harmonic balance in one compiled program under `vmap` (`batched_verdict`).
+      from `verdict_options`, and `verdict_options["method"]`: "auto", "batched" or
+      "sequential", see `sweep_verdict`), in `SweepResult.verdict`. It continues every point's
+      branch of cycles by harmonic balance: on an accelerator in one compiled program under
+      `vmap` (`batched_verdict`), on CPU one point after another.
 
     **Returns:** `SweepResult`. Failed points are marked by `status`, never raised.
     """

@@ -51,7 +51,7 @@ Writes to the output folder
   subcritical_branch.png    Ω_jump or Ω_fold, the normal form, the transients as arrows
   sweep.csv                 the sweep table, one row per point
   summary.json              the model, the two cases (verdict, cycles, transients), the files
---quick uses an 8x32 Reynolds grid, fewer Γ points and shorter transients (about a minute on two
+--quick uses an 8x32 Reynolds grid, fewer Γ points and shorter transients (about 80 s on two
 cores, mostly JIT compilation); the full run uses 16x64 and takes a few minutes.
 """
 
@@ -108,7 +108,7 @@ def configure(parser) -> None:
         "--quick",
         action="store_true",
         help=f"grid {QUICK['grid'][0]}x{QUICK['grid'][1]}, {QUICK['n_gamma']} Γ points per K̄ and "
-        "short transients (under a minute on two cores)",
+        "short transients (about 80 s on two cores, mostly compilation)",
     )
 
 

@@ -3,11 +3,12 @@
 `nonlinear_verdict` continues one branch in a Python loop (adaptive steps, a corrector per fold)
 and returns every orbit. For a sweep, `batched_verdict` runs the same continuation as one
 program per model structure: the two amplitude-pinned first cycles from the Hopf point's normal
-form, then a fixed budget of pseudo-arclength steps (`jax.lax.scan`), each a harmonic-balance
-Newton solve (`hb_arclength`) with the same step control (`STEP_CONTROL`), Hill's multipliers and
-the truncation error at every point, and the same stops (the wall, the speed range, the return to
-an equilibrium, the smallest step). A point whose continuation stops or fails keeps its own
-record; its steps after that are not taken (masked), so it never poisons the batch.
+form, then pseudo-arclength steps in one `jax.lax.while_loop` (until every point has stopped, at
+most a fixed budget of steps), each a harmonic-balance Newton solve (`hb_arclength`) with the
+same step control (`STEP_CONTROL`), Hill's multipliers and the truncation error at every point,
+and the same stops (the wall, the speed range, the return to
+an equilibrium, the smallest step, `max_points` cycles). A point whose continuation stops or
+fails keeps its own record; its steps after that are masked, so it never poisons the batch.
 
 The verdict is then read off each point's recorded cycles on the host by the same rules as
 `nonlinear_verdict` (`_verdict.read_verdict`). One difference: a fold's speed is the vertex of
@@ -40,8 +41,9 @@ from ._orbit import COLLAPSE_AMPLITUDE, _Problem
 from ._steps import STEP_CONTROL
 
 # why a point's continuation stopped
-RUNNING, WALL, RANGE, EQUILIBRIUM, MIN_STEP, BUDGET, START_FAILED = range(7)
+RUNNING, WALL, RANGE, EQUILIBRIUM, MIN_STEP, BUDGET, START_FAILED, MAX_POINTS = range(8)
 STOP_MESSAGES = {
+    MAX_POINTS: "max_points reached",
     WALL: "approached the bearing wall (film-based eccentricity ratio >= wall_limit)",
     RANGE: "Ω left omega_range",
     EQUILIBRIUM: "the branch returned to an equilibrium",
@@ -105,7 +107,7 @@ class BranchRecord(eqx.Module):
     rejected_steps: jax.Array
 
 
-def _one_branch(hopf, lo, hi, first_amplitude, wall_limit, cfg, budget):
+def _one_branch(hopf, lo, hi, first_amplitude, wall_limit, cfg, budget, max_points):
     """The branch of one design from its `HopfResult` (traced), as a `BranchRecord` whose first
     two entries are the pinned start cycles."""
     system = hopf.system
@@ -149,8 +151,8 @@ def _one_branch(hopf, lo, hi, first_amplitude, wall_limit, cfg, budget):
     ds_max, ds_min = STEP_CONTROL.max_factor * ds0, STEP_CONTROL.min_fraction * ds0
     amp0 = m1[0]
 
-    def step(carry, _):
-        Z_prev, Z_cur, ds, stop, rejected, newton, rub_cur = carry
+    def step(carry):
+        i, Z_prev, Z_cur, ds, stop, rejected, newton, rub_cur, n_rec, buf = carry
         alive = stop == RUNNING
         # the wall is checked on the last recorded cycle, before the next step (as the loop does)
         hit_wall = alive & (rub_cur >= wall_limit)
@@ -178,19 +180,38 @@ def _one_branch(hopf, lo, hi, first_amplitude, wall_limit, cfg, budget):
         stop = jnp.where(alive & fell, EQUILIBRIUM, stop)
         stop = jnp.where(alive & out_of_range, RANGE, stop)
         stop = jnp.where(reject & (ds_new < ds_min), MIN_STEP, stop)
-        carry = (
+        n_rec = n_rec + accept.astype(int)
+        stop = jnp.where((stop == RUNNING) & (n_rec >= max_points), MAX_POINTS, stop)
+        row = (om, amp, rub, rho, dom, trunc, accept)
+        buf = tuple(b.at[i].set(x) for b, x in zip(buf, row, strict=True))
+        return (
+            i + 1,
             jnp.where(accept, Z_cur, Z_prev),
             jnp.where(accept, z, Z_cur),
             ds_new,
             stop,
             rejected + reject.astype(int),
-            newton + jnp.where(alive, steps, 0),
+            newton + jnp.where(alive, steps, 0).astype(int),
             jnp.where(accept, rub, rub_cur),
+            n_rec,
+            buf,
         )
-        return carry, (om, amp, rub, rho, dom, trunc, accept)
 
-    init = (Z1, Z2, ds0, jnp.where(start_ok, RUNNING, START_FAILED), 0, st1 + st2, m2[1])
-    (_, _, _, stop, rejected, newton, _), per = jax.lax.scan(step, init, None, length=budget)
+    def running(carry):
+        return (carry[0] < budget) & (carry[4] == RUNNING)
+
+    dtype = Z1.dtype
+    zeros = jnp.zeros((budget,), dtype)
+    buf = (zeros, zeros, zeros, zeros, jnp.zeros((budget,), m2[4].dtype), zeros)
+    buf = buf + (jnp.zeros((budget,), bool),)
+    stop0 = jnp.where(start_ok, RUNNING, START_FAILED)
+
+    def count(x):
+        return jnp.asarray(x).astype(int)
+
+    init = (count(0), Z1, Z2, ds0, stop0, count(0), count(st1 + st2), m2[1], count(2), buf)
+    out = jax.lax.while_loop(running, step, init)
+    stop, rejected, newton, per = out[4], out[5], out[6], out[9]
     stop = jnp.where(stop == RUNNING, BUDGET, stop)
 
     def cat(i, first, second):
@@ -212,9 +233,9 @@ def _one_branch(hopf, lo, hi, first_amplitude, wall_limit, cfg, budget):
 
 
 @eqx.filter_jit
-def _branches(hopf, lo, hi, first_amplitude, wall_limit, cfg, budget):
+def _branches(hopf, lo, hi, first_amplitude, wall_limit, cfg, budget, max_points):
     return eqx.filter_vmap(
-        lambda h, a, b: _one_branch(h, a, b, first_amplitude, wall_limit, cfg, budget)
+        lambda h, a, b: _one_branch(h, a, b, first_amplitude, wall_limit, cfg, budget, max_points)
     )(hopf, lo, hi)
 
 
@@ -335,6 +356,7 @@ def batched_verdict(
         float(wall_limit),
         cfg,
         budget,
+        int(max_points),
     )
     record = jax.tree_util.tree_map(np.asarray, record)
     sup = np.asarray(hopf_results.mu2, float) > 0
