@@ -4,6 +4,7 @@ the chart and the errors."""
 import csv
 import json
 import math
+from pathlib import Path
 
 import equinox as eqx
 import matplotlib.image
@@ -14,26 +15,9 @@ from rotorjax.cli import main
 from rotorjax.cli._model import RPM, load_toml
 from rotorjax.cli._sweep_cmd import build_points, parse_vary, stack_systems
 
-GROUPS = """\
-[model]
-kind = "jeffcott"
-name = "Jeffcott rotor, lemon bore, groups form"
-
-[jeffcott]
-gamma = 0.5
-stiffness_bar = 1.0
-
-[bearing]
-type = "lemon"
-radius = 0.1
-length = 0.1
-clearance = 150e-6
-preload = 0.5
-grid = [8, 32]
-
-[analysis]
-speed_range = [1000, 40000]
-"""
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+GROUPS = (EXAMPLES / "jeffcott_groups.toml").read_text(encoding="utf-8")
+"""The demo's model in the groups form (lemon bore, 8×32)."""
 
 ROTOR = """\
 [model]

@@ -195,7 +195,7 @@ def _start_inside(orbit, factor):
 
 
 def _transient(system, omega, q0, t_end, period, c, **info):
-    """One simulation, summarised: how it ended, its final semi-amplitude and eccentricity."""
+    """One simulation, summarised: how it ended, its final semi-amplitude and radial offset."""
     import numpy as np
 
     from ..analysis import simulate
@@ -218,11 +218,12 @@ def _transient(system, omega, q0, t_end, period, c, **info):
 def _run_case(h, cfg, c):
     """The verdict of one design and the transients that check it.
 
-    Supercritical: one run on the stable stretch of the branch (halfway from Ω_th to where the
-    small cycle stops: Ω_jump or Ω_limit), started at 0.5× its harmonic-balance cycle; on a hard
-    design, a second run just above Ω_jump, started on the fold's cycle. Subcritical: two runs
-    where the unstable cycle's semi-amplitude is `CYCLE_FRACTION`·c_b, started inside and outside
-    that cycle.
+    Supercritical: two runs at the branch's stable small cycle that attracts fastest (the smallest
+    relaxation time from its Floquet multipliers), started at `SUPER_STARTS` × that cycle; on a
+    hard design, a third run at Ω_jump + `JUMP_MARGIN`·(Ω_jump − Ω_th), started on the cycle
+    where the small branch ends (its fold, or the last stable cycle before it loses stability).
+    Subcritical: two runs at the unstable cycle nearest `CYCLE_FRACTION`·c_b, started inside and
+    outside it (`SUB_STARTS`).
 
     **Returns:** `(case, runs)`: the summary's fields (with the verdict under `_verdict` and the
     cycles to draw under `_cycles`) and the transients (with their orbits under `_xy`).
@@ -283,7 +284,10 @@ def _run_case(h, cfg, c):
         if v.outcome == "hard":
             w_jump = float(v.omega_jump)
             omega_b = w_jump + JUMP_MARGIN * (w_jump - w_th)
-            start = b.orbits[b.folds[0].index] if b.folds else b.orbits[min(fold_k, len(b) - 1)]
+            if b.folds and v.omega_jump == b.folds[0].omega:
+                start = b.orbits[b.folds[0].index]  # the cycle where the small branch folds
+            else:  # the last stable small cycle before it loses stability
+                start = _nearest_orbit(b, w_jump, small)
             runs.append(
                 _transient(
                     system,

@@ -39,7 +39,7 @@ fastest. Values are in the model file's units (SI; speeds in rpm).
 
 examples:
   rotorjax sweep examples/jeffcott.toml --vary bearing.viscosity=0.005:0.05:12 --log
-  rotorjax sweep groups.toml --vary gamma=0.05:5:16,stiffness_bar=1:5:2 --log --verdict
+  rotorjax sweep examples/jeffcott_groups.toml --vary gamma=0.05:5:16,stiffness_bar=1:5:2 --log --verdict
 """
 
 DEFAULT_OUT = "rotorjax-sweep"
