@@ -245,7 +245,26 @@ def _run_case(h, cfg, c):
     H = int(b.orbits[0].stats["n_harmonics"])
     fold_k = b.folds[0].index if b.folds else len(b)
     supercritical = bool(h.supercritical)
-    cycles = []  # (xy, label, style)
+
+    def starts(orb, factors, t_end, kind):
+        """Transients at the cycle's speed from `factors` × the cycle (about its centre)."""
+        return [
+            _transient(
+                system,
+                float(orb.omega),
+                _start_inside(orb, f),
+                t_end,
+                float(orb.period),
+                c,
+                omega_th=w_th,
+                kind=kind(f),
+                start_factor=f,
+                start_amplitude_c=f * float(orb.amplitude) / c,
+            )
+            for f in factors
+        ]
+
+    cycles = {"small": [], "large": []}  # (xy, label, style) around the equilibrium / far out
     runs = []
     if supercritical:
         # the stable small cycle that attracts fastest (smallest relaxation time T/−ln ρ)
@@ -256,25 +275,11 @@ def _run_case(h, cfg, c):
         orb = b.orbits[k]
         omega = float(orb.omega)
         t_relax = _relaxation_time(orb)
-        cycles.append((_normal_form_xy(h, omega), "normal form (Eqs. 38–42)", ":"))
-        cycles.append((_cycle_xy(system, orb), "harmonic balance (stable)", "--"))
+        cycles["small"].append((_normal_form_xy(h, omega), "normal form (Eqs. 38–42)", ":"))
+        cycles["small"].append((_cycle_xy(system, orb), "harmonic balance (stable)", "--"))
         t_end = min(cfg["super_relax"] * t_relax, cfg["max_time"])
-        for f in SUPER_STARTS:
-            runs.append(
-                _transient(
-                    system,
-                    omega,
-                    _start_inside(orb, f),
-                    t_end,
-                    float(orb.period),
-                    c,
-                    omega_th=w_th,
-                    kind="settle",
-                    start_factor=f,
-                    start_amplitude_c=f * float(orb.amplitude) / c,
-                )
-            )
-            r = runs[-1]
+        for r in starts(orb, SUPER_STARTS, t_end, lambda f: "settle"):
+            runs.append(r)
             if r["final_amplitude_c"] is not None:
                 # the share of the start's offset from the cycle that is left, against the
                 # Floquet multipliers' e^(−t/τ)
@@ -305,7 +310,9 @@ def _run_case(h, cfg, c):
             if np.isfinite(v.jump_amplitude):
                 big = [j for j in range(fold_k, len(b)) if b.stable[j]]
                 big_orb = _nearest_orbit(b, omega_b, big)
-                cycles.append((_cycle_xy(system, big_orb), "large stable cycle (branch)", "-."))
+                cycles["large"].append(
+                    (_cycle_xy(system, big_orb), "large stable cycle (branch)", "-.")
+                )
     else:
         # the unstable cycle (the envelope) nearest CYCLE_FRACTION·c_b
         unstable = [k for k in range(min(fold_k, len(b))) if not b.stable[k]]
@@ -315,23 +322,11 @@ def _run_case(h, cfg, c):
         orb = b.orbits[k]
         omega = float(orb.omega)
         t_relax = math.nan
-        cycles.append((_normal_form_xy(h, omega), "normal form (Eqs. 38–42)", ":"))
-        cycles.append((_cycle_xy(system, orb), "harmonic balance (unstable: the envelope)", "--"))
-        for f in SUB_STARTS:
-            runs.append(
-                _transient(
-                    system,
-                    omega,
-                    _start_inside(orb, f),
-                    cfg["sub_time"],
-                    float(orb.period),
-                    c,
-                    omega_th=w_th,
-                    kind="inside" if f < 1 else "outside",
-                    start_factor=f,
-                    start_amplitude_c=f * float(orb.amplitude) / c,
-                )
-            )
+        cycles["small"].append((_normal_form_xy(h, omega), "normal form (Eqs. 38–42)", ":"))
+        cycles["small"].append(
+            (_cycle_xy(system, orb), "harmonic balance (unstable: the envelope)", "--")
+        )
+        runs += starts(orb, SUB_STARTS, cfg["sub_time"], lambda f: "inside" if f < 1 else "outside")
 
     def ratio(x):
         return _num(x / w_th)
@@ -426,7 +421,7 @@ def _case_figure(name, case, runs, bearing):
     fig = Figure(figsize=(12.0 if jump else 6.2, 5.8), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(1, 2 if jump else 1, squeeze=False)[0]
-    small = [cy for cy in case["_cycles"] if "large" not in cy[1]]
+    small = case["_cycles"]["small"]
     if name == "supercritical":
         settle = [r for r in runs if r["kind"] == "settle"]
         _orbit_axes(
@@ -465,7 +460,7 @@ def _case_figure(name, case, runs, bearing):
         )
     if jump:
         r = jump[0]
-        large = [cy for cy in case["_cycles"] if "large" in cy[1]]
+        large = case["_cycles"]["large"]
         _orbit_axes(
             axes[1],
             bearing,

@@ -36,8 +36,8 @@ from ._harmonic_balance import (
     synthesise,
     truncation_error,
 )
-from ._hb_continuation import hb_arclength
-from ._orbit import COLLAPSE_AMPLITUDE, _Problem
+from ._hb_continuation import hb_arclength, pinned_unknowns
+from ._orbit import COLLAPSE_AMPLITUDE, _Problem, semi_amplitude
 from ._steps import STEP_CONTROL
 
 # why a point's continuation stopped
@@ -60,25 +60,12 @@ def _problem_of(system):
     return _Problem(system.unchecked(), None, scale, None)
 
 
-def _semi_amplitude_jnp(x):
-    """(max − min)/2 of a periodic sampled signal, each extreme refined by a parabola through its
-    neighbours (as `_orbit._semi_amplitude`)."""
-
-    def peak(y):
-        i = jnp.argmax(y)
-        a, b, c = y[i - 1], y[i], y[(i + 1) % y.shape[0]]
-        den = a - 2 * b + c
-        return jnp.where(den < 0, b - 0.125 * (a - c) ** 2 / jnp.where(den < 0, den, -1.0), b)
-
-    return 0.5 * (peak(x) + peak(-x))
-
-
 def _measure(problem, C, w, omega, whirl_ref, cfg):
     """Amplitude [m], ε_rub, size (scaled), spectral radius, dominant multiplier and truncation
     error of the cycle with coefficients C."""
     us = synthesise(C, N_DENSE)
     qs = us * problem.scale
-    amp = _semi_amplitude_jnp(jax.vmap(problem.amplitude_signal)(qs))
+    amp = semi_amplitude(jax.vmap(problem.amplitude_signal)(qs))
     rub = jnp.max(jax.vmap(problem.rub)(qs))
     size = jnp.max(jnp.ptp(us, axis=0))
     mu = _hill_multipliers(problem, C, w, omega, whirl_ref, cfg.n_time)
@@ -126,9 +113,7 @@ def _one_branch(hopf, lo, hi, first_amplitude, wall_limit, cfg, budget, max_poin
         C0 = analyse(hopf.state(omega, t) / problem.scale, H)
         w0 = 2 * jnp.pi / T
         ref = (omega, w0, 0.1 * jnp.abs(omega))
-        Z = jnp.concatenate([C0.reshape(-1), jnp.array([1.0, 0.0])])
-        tan = jnp.concatenate([jnp.zeros_like(C0[:1]), C0[1:]]).reshape(-1)
-        tan = jnp.concatenate([tan / jnp.linalg.norm(tan), jnp.zeros(2)])
+        Z, tan = pinned_unknowns(C0)
         z, ok, res, steps = hb_arclength(problem, Z, tan, C0, ref, cfg)
         C, w = _unpack(z, H, n)
         return C, w * w0, omega + z[-1] * 0.1 * jnp.abs(omega), ok, steps

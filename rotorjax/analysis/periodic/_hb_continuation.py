@@ -200,6 +200,15 @@ def continue_cycles_hb(
     return _branch(orbits, Zs, None, omega_th, hopf_result, stop, wall, refine, stats)
 
 
+def pinned_unknowns(C0):
+    """The unknowns (C0, w = 1, p = 0) of `hb_arclength` at a guess's coefficients C0, and the
+    tangent that pins the amplitude: the guess's oscillating coefficients, normalised."""
+    Z = jnp.concatenate([C0.reshape(-1), jnp.array([1.0, 0.0], C0.dtype)])
+    t = jnp.concatenate([jnp.zeros_like(C0[:1]), C0[1:]]).reshape(-1)
+    t = jnp.concatenate([t / jnp.linalg.norm(t), jnp.zeros(2, C0.dtype)])
+    return Z, t
+
+
 def pinned_start(problem, guess, omega, hb: HBConfig):
     """A first cycle of the branch from a guess near the Hopf point, with its amplitude pinned
     instead of its speed: the corrector of `hb_arclength` with the tangent along the guess's
@@ -209,12 +218,8 @@ def pinned_start(problem, guess, omega, hb: HBConfig):
     C0, w0 = _coefficients_from_guess(problem, guess, omega, hb.n_harmonics)
     scale = 0.1 * abs(omega) if problem.system is not None else 1.0
     ref = _reference(omega, w0, scale)
-    Z = np.concatenate([C0.reshape(-1), [1.0, 0.0]])
-    t = np.concatenate([np.concatenate([np.zeros_like(C0[:1]), C0[1:]]).reshape(-1), [0.0, 0.0]])
-    t = t / np.linalg.norm(t)
-    z, ok, res, steps = hb_arclength(
-        problem, jnp.asarray(Z), jnp.asarray(t), jnp.asarray(C0), ref, hb
-    )
+    Z, t = pinned_unknowns(jnp.asarray(C0))
+    z, ok, res, steps = hb_arclength(problem, Z, t, jnp.asarray(C0), ref, hb)
     z = np.asarray(z)
     C, w = _unpack(jnp.asarray(z), hb.n_harmonics, problem.n)
     om = float(omega) + float(z[-1]) * scale

@@ -151,18 +151,22 @@ def _problem(system, measure=None) -> _Problem:
     )
 
 
-def _semi_amplitude(signal) -> float:
+def semi_amplitude(x):
     """(max − min)/2 of a periodic sampled signal, each extreme refined by a parabola through
-    its three neighbouring samples (error O(h⁴) instead of O(h²))."""
-    x = np.asarray(signal, float)
+    its three neighbouring samples (error O(h⁴) instead of O(h²)). Pure JAX (traceable)."""
 
     def peak(y):
-        i = int(np.argmax(y))
-        a, b, c = y[i - 1], y[i], y[(i + 1) % y.size]
+        i = jnp.argmax(y)
+        a, b, c = y[i - 1], y[i], y[(i + 1) % y.shape[0]]
         den = a - 2 * b + c
-        return b - 0.125 * (a - c) ** 2 / den if den < 0 else b
+        return jnp.where(den < 0, b - 0.125 * (a - c) ** 2 / jnp.where(den < 0, den, -1.0), b)
 
     return 0.5 * (peak(x) + peak(-x))
+
+
+def _semi_amplitude(signal) -> float:
+    """`semi_amplitude` of a sampled signal, as a Python float."""
+    return float(semi_amplitude(jnp.asarray(signal, dtype=jnp.result_type(float))))
 
 
 def _trivial_index(mult) -> int:
