@@ -1,4 +1,4 @@
-"""The dimensionless groups of the paper, in one place (DESIGN.md, Conventions).
+"""The dimensionless groups of the paper, in one place (the paper's Sect. 3 conventions).
 
 All arguments are SI. `g` is the gravitational acceleration [m/s^2].
 

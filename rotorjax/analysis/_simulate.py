@@ -1,5 +1,5 @@
 """Nonlinear transients: q̇ = f(q, Ω) or f(q, Ω, t) integrated with diffrax, with rub and
-steady-state events (DESIGN.md, analysis: transients).
+steady-state events.
 
 The solve runs on a scaled state u = q/s: every displacement-like state in units of the smallest
 bearing clearance c_b, every velocity in units of √(g·c_b) (c_b per time unit √(c_b/g), the paper's

@@ -1,4 +1,4 @@
-"""The threshold speed Ω_th: the root of the extended Hopf-point system (DESIGN.md)."""
+"""The threshold speed Ω_th: the root of the extended Hopf-point system."""
 
 from __future__ import annotations
 

@@ -20,7 +20,7 @@ class AbstractBearing(eqx.Module):
     Every bearing is data: constructing one solves nothing. Its one physics method is
     `force(x, y, vx, vy, omega) -> (Fx, Fy)`.
 
-    Conventions (DESIGN.md): x horizontal, y vertical and positive up, θ measured from +x towards +y,
+    Conventions: x horizontal, y vertical and positive up, θ measured from +x towards +y,
     the journal spins towards +θ when Ω > 0.
     """
 

@@ -3,7 +3,7 @@
 The Reynolds solve gives a full-Sommerfeld pressure at the nodes. Gümbel's condition keeps only the
 positive part. Clipping node values (`max(p, 0)`) and summing gives forces whose second autodiff
 derivatives are wrong and do not converge: the moving film boundary θ₀ contributes a term
-(∂p/∂e)²/|∂p/∂θ| that a node-wise clip never sees (DESIGN.md, Cavitation).
+(∂p/∂e)²/|∂p/∂θ| that a node-wise clip never sees.
 
 Here the positive part of a local reconstruction of p(θ) is integrated exactly, with its zero
 crossing located inside each cell.

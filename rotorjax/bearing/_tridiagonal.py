@@ -74,7 +74,7 @@ def _factor_forward(dl, d, du, rhss):
         jnp.zeros(coeff[1:], d.dtype),
         tuple(jnp.zeros(np.broadcast_shapes(coeff, r.shape)[1:], d.dtype) for r in rhss),
     )
-    # No `unroll`: unrolled bodies measured 4–5× slower on large batches.
+    # No `unroll`: unrolled bodies are slower on large batches (benchmarks/README.md).
     _, (c, inv, ys) = jax.lax.scan(step, init, (dl, d, du, rhss))
     return c, inv, ys
 

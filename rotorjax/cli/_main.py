@@ -85,7 +85,8 @@ def main(argv: list[str] | None = None) -> int:
     apply_fast_compile_flags()
     import jax
 
-    # The library never flips this; the CLI wants float64 for every solve (DESIGN.md, Numerics).
+    # The library never flips this; the CLI wants float64 for every solve (the Hopf coefficients
+    # need third derivatives of the film forces).
     jax.config.update("jax_enable_x64", True)
 
     from ._model import ModelError

@@ -1,8 +1,8 @@
 """The paper's six rotor classes (Sect. 3.2, Fig. 9, Tables 1–3) as SI TTMM models.
 
-Tables 1–3 give only dimensionless groups (DESIGN.md, Conventions). `rotor_class(k)` builds one
-documented SI machine per class whose groups, computed back from the model (`groups`), equal the
-printed numbers to round-off. Classes 1–3 are turbine rotors and 4–6 generator rotors.
+Tables 1–3 give only dimensionless groups (the paper's conventions: Γ, K̄, mass ratios).
+`rotor_class(k)` builds one documented SI machine per class whose groups, computed back from the
+model (`groups`), equal the printed numbers to round-off. Classes 1–3 are turbine rotors and 4–6 generator rotors.
 
 ## The groups, as rotorjax defines them
 - λ = L²/A_s = L/D_eq (Fig. 9): L is the bearing span (DE to NDE bearing node) and A_s the

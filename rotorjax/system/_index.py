@@ -1,4 +1,4 @@
-"""The named index map of a system's state vector (DESIGN.md, State layout)."""
+"""The named index map of a system's state vector."""
 
 from __future__ import annotations
 
