@@ -1,4 +1,6 @@
 import gc
+import os
+from pathlib import Path
 
 import pytest
 
@@ -9,6 +11,16 @@ from rotorjax._xla import apply_fast_compile_flags, apply_safe_cpu_flags
 # subprocesses inherit the environment.
 apply_safe_cpu_flags()
 apply_fast_compile_flags()
+
+# One persistent compilation cache for the whole run, shared by the xdist workers, the CLI's
+# subprocesses and the notebook kernels (they inherit these variables, which JAX reads at
+# import): a program that several test modules, processes or notebooks compile is compiled once.
+# Kept in .pytest_cache between local runs; a clean clone (CI) starts empty.
+_CACHE_DIR = Path(__file__).resolve().parents[1] / ".pytest_cache" / "jax-compilation-cache"
+os.environ.setdefault("ROTORJAX_CACHE_DIR", str(_CACHE_DIR))
+os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", os.environ["ROTORJAX_CACHE_DIR"])
+os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
+os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES", "0")
 
 import jax  # noqa: E402
 

@@ -8,6 +8,7 @@ import sys
 import textwrap
 
 from . import _model
+from ._progress import step
 
 _DEFAULT = textwrap.fill(
     f"{_model.TYPE_NAMES['lemon']}, {_model.default_bearing_spec().describe()}",
@@ -234,12 +235,13 @@ def _safe_print(text: str) -> None:
 
 def run(args) -> int:
     spec, op = spec_from_args(args)
-    try:
-        _, result = solve(spec, op)
-    except SolveFailed as e:
-        print(f"rotorjax bearing: error: {e}", file=sys.stderr)
-        return 1
-    doc = performance(spec, op, result)
+    with step("the bearing solve"):
+        try:
+            _, result = solve(spec, op)
+        except SolveFailed as e:
+            print(f"rotorjax bearing: error: {e}", file=sys.stderr)
+            return 1
+        doc = performance(spec, op, result)
     if args.json:
         print(json.dumps(doc, indent=2))
     else:

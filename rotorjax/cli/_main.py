@@ -8,7 +8,9 @@ and append `(name, module)` to `VERBS`. Nothing else changes.
 
 Errors: bad input raises `rotorjax.cli._model.ModelError` (or a `ValueError` from the library's
 validation); `main` prints it as one line and returns 2. Argument-syntax errors from argparse also
-give one line and status 2. Float64 is switched on here, before any verb runs.
+give one line and status 2. Float64 is switched on here, before any verb runs, and so is JAX's
+persistent compilation cache (`rotorjax._cache`; `--no-cache` on any verb leaves it off). Nothing
+here imports JAX before the arguments are parsed, so `--help` answers in a fraction of a second.
 """
 
 from __future__ import annotations
@@ -64,6 +66,12 @@ def build_parser() -> argparse.ArgumentParser:
             formatter_class=argparse.RawDescriptionHelpFormatter,
         )
         module.configure(p)
+        p.add_argument(
+            "--no-cache",
+            action="store_true",
+            help="do not use the persistent compilation cache (default: on, in "
+            "$ROTORJAX_CACHE_DIR, else $XDG_CACHE_HOME/rotorjax/jax or ~/.cache/rotorjax/jax)",
+        )
         p.set_defaults(_run=module.run)
     return parser
 
@@ -88,6 +96,17 @@ def main(argv: list[str] | None = None) -> int:
     # The library never flips this; the CLI wants float64 for every solve (the Hopf coefficients
     # need third derivatives of the film forces).
     jax.config.update("jax_enable_x64", True)
+    if args.no_cache:  # also a cache that the user's own JAX_COMPILATION_CACHE_DIR would turn on
+        jax.config.update("jax_enable_compilation_cache", False)
+    else:
+        from .._cache import enable_cache
+        from ._progress import announce_compiles
+
+        try:
+            enable_cache()
+            announce_compiles(args.verb)
+        except ValueError as e:  # an unwritable cache directory costs speed, not the answer
+            print(f"rotorjax {args.verb}: warning: no compilation cache ({e})", file=sys.stderr)
 
     from ._model import ModelError
 

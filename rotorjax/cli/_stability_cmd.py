@@ -8,6 +8,7 @@ import sys
 
 from . import _model, _system_model
 from ._model import RPM, ModelError
+from ._progress import step
 
 HELP = "linear stability of a rotor-bearing model: equilibrium, modes, threshold speed, Campbell"
 DESCRIPTION = """\
@@ -474,11 +475,14 @@ def analyse(
     system = model.system
     omega = settings.omega
     try:
-        eq = analysis.equilibrium(system, omega)
+        with step("the equilibrium solve"):
+            eq = analysis.equilibrium(system, omega)
     except (ValueError, eqx.EquinoxRuntimeError) as e:
         raise SolveFailed(f"no equilibrium at {settings.speed_rpm:g} rpm: {_detail(e)}") from None
-    st = analysis.linear_stability(system, omega, equilibrium_result=eq)
-    th = analysis.threshold_speed(system, omega_range=settings.omega_range, throw=False)
+    with step("the modes"):
+        st = analysis.linear_stability(system, omega, equilibrium_result=eq)
+    with step("the threshold solve"):
+        th = analysis.threshold_speed(system, omega_range=settings.omega_range, throw=False)
     doc = {
         "rotorjax_version": __version__,
         "model": model.to_dict(),
@@ -505,7 +509,8 @@ def analyse(
     }
     parts = {"equilibrium": eq, "stability": st, "threshold": th}
     if hopf or envelope or verdict:
-        doc["hopf"] = _hopf_doc(system, settings, envelope, threshold=th)
+        with step("the Hopf normal form"):
+            doc["hopf"] = _hopf_doc(system, settings, envelope, threshold=th)
         h = doc["hopf"].pop("_hopf_result", None)
         if verdict and h is not None:
             doc["hopf"]["verdict"] = verdict_doc(system, h, settings)
