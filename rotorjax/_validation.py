@@ -66,3 +66,17 @@ def in_range(name: str, value, lo: float, hi: float, *, closed_hi: bool = False)
 def fmt_value(x) -> str:
     """A value for an error message: the number when concrete, a placeholder when traced."""
     return f"{float(x):.6g}" if is_concrete(x) else "<traced>"
+
+
+FLOAT64_NEEDED = (
+    "the computation ran in float32, and rotorjax's solves need float64: call "
+    'jax.config.update("jax_enable_x64", True) before any JAX computation'
+)
+"""The cause to name when a solve fails in float32: its tolerances (1e-11 to 1e-12 relative) lie
+below float32's resolution (1.2e-7), so it cannot converge whatever the load."""
+
+
+def failure_cause(dtype, otherwise: str) -> str:
+    """`FLOAT64_NEEDED` when `dtype` is narrower than float64, else `otherwise` (the likely
+    physical cause of a failed solve)."""
+    return FLOAT64_NEEDED if jnp.dtype(dtype).itemsize < 8 else otherwise

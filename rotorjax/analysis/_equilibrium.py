@@ -30,10 +30,18 @@ class EquilibriumResult(eqx.Module):
     converged: Array
 
 
-@eqx.filter_jit
 def equilibrium_guess(system: AbstractSystem, omega):
     """A starting state: each bearing's static solution under its rigid-support load, and the rest
     of the system in static equilibrium with those journal positions."""
+    # One compiled program for the checked and the unchecked system alike (the guess needs no
+    # shell check: `static_position` keeps each journal inside its shell), and for a float or a
+    # traced speed.
+    omega = jnp.asarray(omega, dtype=jnp.result_type(float))
+    return _equilibrium_guess(system.unchecked(), omega)
+
+
+@eqx.filter_jit
+def _equilibrium_guess(system, omega):
     positions = []
     done = []  # identical (bearing, load) pairs, e.g. the Jeffcott rotor's two ends, solve once
     for b, w in zip(system.bearings, system.static_bearing_loads()):
@@ -192,7 +200,8 @@ def equilibrium(
             q,
             ~ok,
             f"Newton did not converge at omega = {v.fmt_value(omega)} rad/s "
-            f"(last residual max|force|/(M g) = {v.fmt_value(res)})",
+            f"(last residual max|force|/(M g) = {v.fmt_value(res)})"
+            + ("; " + v.FLOAT64_NEEDED if q.dtype.itemsize < 8 else ""),
         )
     return EquilibriumResult(
         q=q,

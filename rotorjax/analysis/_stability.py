@@ -80,8 +80,16 @@ class StabilityResult(eqx.Module):
 def linear_stability(system: AbstractSystem, omega, *, equilibrium_result=None) -> StabilityResult:
     """Eigenvalues and eigenvectors of J = ∂f/∂q at the equilibrium q*(Ω)."""
     eq = equilibrium(system, omega) if equilibrium_result is None else equilibrium_result
-    jac = jacobian(system, eq.q, eq.omega)
-    return StabilityResult(equilibrium=eq, jacobian=jac, modes=modes_of(jac, eq.omega))
+    jac, modes = _jacobian_modes(system, eq.q, eq.omega)
+    return StabilityResult(equilibrium=eq, jacobian=jac, modes=modes)
+
+
+@eqx.filter_jit
+def _jacobian_modes(system, q, omega):
+    """J and its modes as one compiled program (run eagerly, each operation is a program of its
+    own)."""
+    jac = jacobian(system, q, omega)
+    return jac, modes_of(jac, omega)
 
 
 class CampbellResult(eqx.Module):

@@ -221,6 +221,17 @@ class AbstractReynoldsBearing(AbstractBearing):
         """See `AbstractBearing.force`. For tests and benchmarks: `solver="reference"` uses the dense
         2-D solve, and `solver="separable_library"` the separable solve on
         `jax.lax.linalg.tridiagonal_solve` instead of the pure-JAX Thomas kernel."""
+        if solver not in _SOLVERS:
+            raise ValueError(f"solver = {solver!r} is invalid: must be one of {sorted(_SOLVERS)}")
+        args = tuple(jnp.asarray(a) for a in (x, y, vx, vy, omega))
+        fx, fy, hmin = _film_force(self, *args, solver, self.check_shell)
+        if not self.check_shell:  # solver iterations: no h_min (its reduction is not free)
+            return fx, fy
+        # Tie the check into the result so it survives jit's dead-code elimination.
+        zero = 0.0 * jnp.sum(self._check_inside(x, y, hmin))
+        return fx + zero, fy + zero
+
+    def _film_force_impl(self, x, y, vx, vy, omega, solver, with_hmin):
         _, _, hmin, p, (dth, cos, sin) = self._pad_solution(x, y, vx, vy, omega, solver, half=True)
         ix, iy = positive_part_integral(p, dth[:, None], (cos[:, None, :], sin[:, None, :]))
         n_axial = self.grid[0]
@@ -230,11 +241,7 @@ class AbstractReynoldsBearing(AbstractBearing):
         scale = self.viscosity * self.radius**3 * self.length / (2.0 * self.clearance**2)
         fx = -scale * jnp.sum(ix * w)
         fy = -scale * jnp.sum(iy * w)
-        if not self.check_shell:  # solver iterations: no h_min (its reduction is not free)
-            return fx, fy
-        # Tie the check into the result so it survives jit's dead-code elimination.
-        zero = 0.0 * jnp.sum(self._check_inside(x, y, hmin))
-        return fx + zero, fy + zero
+        return fx, fy, (hmin if with_hmin else None)
 
     def pressure(self, x, y, vx, vy, omega) -> PressureField:
         """The pressure field [Pa] and film [m] on every pad (see `PressureField`)."""
@@ -518,3 +525,12 @@ class OffsetHalvesBearing(AbstractReynoldsBearing):
 
     def pad_geometry(self):
         return _lobed_geometry(self.pads, self.preload, self.offset / self.clearance)
+
+
+@eqx.filter_jit
+def _film_force(bearing, x, y, vx, vy, omega, solver, with_hmin):
+    """The film force, as its own jitted program: inside an analysis it is traced once per
+    bearing structure and input shape, and every `jvp`, `vmap` and linearisation of it reuses that
+    trace (JAX caches the transformed call) instead of tracing the Python again. The threshold
+    solve calls the force, its Jacobian and its tangents over twenty times."""
+    return bearing._film_force_impl(x, y, vx, vy, omega, solver, with_hmin)

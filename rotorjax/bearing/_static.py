@@ -9,7 +9,7 @@ import optimistix as optx
 from jaxtyping import Array, Float
 
 from .. import _validation as v
-from ._base import AbstractBearing, Scalar, eccentricity
+from ._base import AbstractBearing, Scalar, eccentricity, without_shell_check
 from ._fdm import AbstractReynoldsBearing, PressureField
 
 
@@ -146,7 +146,10 @@ def static_solution(
             out.x,
             ~ok,
             f"the equilibrium solve did not converge (omega = {v.fmt_value(omega)} rad/s, last residual "
-            f"|F + W|/|W| = {v.fmt_value(out.residual)}); the load may be too large for this bearing at this speed",
+            f"|F + W|/|W| = {v.fmt_value(out.residual)}); "
+            + v.failure_cause(
+                out.x.dtype, "the load may be too large for this bearing at this speed"
+            ),
         )
         out = eqx.tree_at(lambda r: r.x, out, x)
     return out
@@ -174,7 +177,10 @@ def _static_position(bearing, wvec, omega, solver, max_steps):
         fx, fy = bearing.force(e[0] * c, e[1] * c, 0.0, 0.0, omega)
         return (jnp.stack([fx, fy]) + wvec) / jnp.linalg.norm(wvec)
 
-    args = (bearing, wvec, omega)
+    # Every iterate lies inside the disc of radius r_safe, so the force needs no shell check: the
+    # check would put a host callback in the compiled program, which the persistent compilation
+    # cache cannot keep.
+    args = (without_shell_check(bearing), wvec, omega)
     sol = optx.root_find(residual, solver, u0, args=args, max_steps=max_steps, throw=False)
     res = jnp.linalg.norm(residual(sol.value, args))
     ok = (sol.result == optx.RESULTS.successful) & (res < 1e-8)
@@ -192,6 +198,7 @@ def static_position(bearing: AbstractBearing, load, omega, *, max_steps: int = 1
 
 @eqx.filter_jit
 def _static_core(bearing, wvec, omega, solver, max_steps):
+    bearing = without_shell_check(bearing)  # the position lies inside the shell by construction
     c = bearing.clearance
     wmag = jnp.linalg.norm(wvec)
     e, res, steps, ok = _static_position(bearing, wvec, omega, solver, max_steps)
