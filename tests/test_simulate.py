@@ -319,3 +319,55 @@ def test_run_up_departs_after_threshold(system, tmp_path):
     fig = tp.waterfall(r, n_windows=30)
     fig.savefig(tmp_path / "waterfall.png", dpi=60)
     assert jacobian is not None
+
+
+def _short_jeffcott(journal_mass, shaft_stiffness):
+    from rotorjax.bearing import ShortBearing
+    from rotorjax.presets import jeffcott
+
+    b = ShortBearing(radius=0.05, length=0.05, clearance=100e-6, viscosity=0.02)
+    return jeffcott(
+        disk_mass=100.0, journal_mass=journal_mass, shaft_stiffness=shaft_stiffness, bearing=b
+    )
+
+
+def test_auto_solver_by_the_spectrum(system, stab):
+    """`solver="auto"`: Kvaerno5 on the light-journal rotor (|λ|max/ω_w ≈ 820 at 300 rad/s),
+    Tsit5 on the lemon-bore rotor (≈ 10) and on 100 kg journals (≈ 13); a given solver is kept,
+    and a traced start (vmap) takes Tsit5."""
+    from rotorjax.analysis._simulate import STIFF_RATIO, _spectrum_ratio
+
+    stiff = _short_jeffcott(2.0, 5e7)
+    soft = _short_jeffcott(100.0, 1.3e8)
+    for model, omega, expect in [(stiff, 300.0, "Kvaerno5"), (soft, 300.0, "Tsit5")]:
+        q = equilibrium(model, omega).q
+        ratio = _spectrum_ratio(model, jnp.asarray(omega), q, jnp.asarray(0.0))[0]
+        assert (ratio > STIFF_RATIO) == (expect == "Kvaerno5"), ratio
+        r = simulate(model, omega, q, 0.01, n_save=3)
+        assert r.solver == expect and int(r.status) == COMPLETED
+    q = stab.equilibrium.q
+    assert simulate(system, OMEGA, q, 0.002, n_save=3).solver == "Tsit5"
+    assert simulate(system, OMEGA, q, 0.002, n_save=3, solver=diffrax.Dopri5()).solver == "Dopri5"
+    rb = jax.vmap(lambda a: simulate(system, OMEGA, q * a, 0.002, n_save=3, throw=False))(
+        jnp.asarray([1.0, 1.0001])
+    )
+    assert rb.solver == "Tsit5"
+    with pytest.raises(ValueError, match="solver = 'rk4' is invalid"):
+        simulate(system, OMEGA, q, 0.002, solver="rk4")
+
+
+@pytest.mark.slow
+def test_light_journals_run_to_the_end():
+    """The light-journal rotor over 7.2 s (~180 whirl periods), a run that a fixed 200 000-step
+    budget with Tsit5 cannot finish (it needs ~290 000 steps): the default (auto solver, scaled budget) reaches t1,
+    and so does Tsit5 with the scaled budget; both end on the same orbit."""
+    model = _short_jeffcott(2.0, 5e7)
+    q0 = equilibrium(model, 300.0).q
+    q0 = q0.at[model.index.disk(0)[0]].add(10e-6)
+    auto = simulate(model, 300.0, q0, 7.2, n_save=5)
+    assert auto.solver == "Kvaerno5" and int(auto.status) == COMPLETED
+    explicit = simulate(model, 300.0, q0, 7.2, n_save=5, solver=diffrax.Tsit5())
+    assert int(explicit.status) == COMPLETED and int(explicit.stats["num_steps"]) > 200_000
+    np.testing.assert_allclose(
+        np.asarray(auto.qs[-1]), np.asarray(explicit.qs[-1]), rtol=0, atol=1e-3 * 100e-6
+    )

@@ -28,6 +28,7 @@ from ..bearing._base import eccentricity
 from ..bearing._fdm import AbstractReynoldsBearing
 from ..system._base import AbstractSystem
 from ..system._excitation import AbstractSpeedProfile, ConstantSpeed
+from ._stability import _jacobian_modes
 
 # Outcome of a run (`SimulationResult.status`).
 COMPLETED, EVENT, MAX_STEPS, FAILED = 0, 1, 2, 3
@@ -45,6 +46,21 @@ EVENT_NAMES = {NO_EVENT: None, RUB: "rub", STEADY_STATE: "steady_state"}
 
 DEFAULT_STEADY_TOLERANCE = 1e-6
 DEFAULT_N_SAVE = 1001
+
+STIFF_RATIO = 750.0
+"""`solver="auto"` picks the implicit `Kvaerno5` when the Jacobian's fastest eigenvalue at `q0`,
+|λ|max, exceeds this multiple of the whirl frequency ω_w (the least-damped oscillatory mode).
+Past |λ|max/ω_w ≈ 25 an explicit step is held down by stability (h·|λ|max ≲ 3) rather than
+accuracy (~50 steps per whirl period), and its step count grows with the ratio; an implicit step
+costs several explicit ones. Measured break-even: the Jeffcott rotor on short bearings with 2 kg
+journals (K_S = 5e7 N/m, Ω = 300 rad/s, ratio 821), 40 whirl periods: Tsit5 65 549 steps in
+0.83 s, Kvaerno5 11 304 steps in 0.76 s. The default lemon-bore rotor near Ω_th has ratio 10."""
+
+ACCURACY_STEPS_PER_PERIOD = 100
+"""The step budget per whirl period for accuracy (an adaptive 5th-order step at rtol ~1e-8 takes
+~50 on a non-stiff model)."""
+
+MIN_MAX_STEPS = 16_384
 
 # Incremented each time the solve is traced (compiled): tests use it to check that new values of
 # q0, t1 or physical parameters reuse the compiled solve.
@@ -119,6 +135,8 @@ class SimulationResult(eqx.Module):
       "steady_state") or None; `event_time`, `event_state` are None without an event.
     - `status`: `COMPLETED` (reached t1), `EVENT`, `MAX_STEPS` or `FAILED`; `message` in words;
       `succeeded` (COMPLETED or EVENT).
+    - `solver`: the diffrax solver's name (`"Tsit5"`, `"Kvaerno5"`, ...), the one `solver="auto"`
+      chose or the one given.
     - `stats`: `num_steps`, `num_accepted_steps`, `num_rejected_steps` and `num_rhs`, the number
       of right-hand-side evaluations (explicit Runge–Kutta: from the tableau, exact; −1 for
       implicit solvers, whose Newton iterations diffrax does not count).
@@ -146,6 +164,7 @@ class SimulationResult(eqx.Module):
     interpolation: object
     scale: Float[Array, " n"]  # noqa: F722 (jaxtyping dimension names)
     autonomous: bool = eqx.field(static=True)
+    solver: str = eqx.field(static=True, default="Tsit5")
 
     @property
     def event(self):
@@ -352,10 +371,10 @@ def simulate(
     saveat=None,
     n_save: int = DEFAULT_N_SAVE,
     dense: bool = False,
-    solver: diffrax.AbstractSolver | None = None,
+    solver: diffrax.AbstractSolver | str | None = "auto",
     rtol=1e-8,
     atol=None,
-    max_steps: int = 200_000,
+    max_steps: int | None = None,
     rub_limit=0.95,
     steady_state=None,
     root_finder: optx.AbstractRootFinder | None = None,
@@ -377,7 +396,12 @@ def simulate(
     per point), and `jax.grad` reaches every parameter (diffrax's recursive-checkpoint adjoint).
 
     **Choosing the solver.**
-    - Default `diffrax.Tsit5()`: 5th-order explicit Runge–Kutta (6 RHS per step, FSAL). Measured on
+    - Default `"auto"` (or None): from the Jacobian's spectrum at `q0` (at the speed at `t0`): the
+      ratio of its fastest eigenvalue |λ|max to the whirl frequency ω_w (the least-damped
+      oscillatory mode) picks `Kvaerno5` above `STIFF_RATIO` (750) and `Tsit5` below.
+      `result.solver` names the choice. Under `jit`/`vmap` (a traced `q0` or system, whose
+      spectrum is not known when the solve is built) it picks `Tsit5`: pass a solver there.
+    - `diffrax.Tsit5()`: 5th-order explicit Runge–Kutta (6 RHS per step, FSAL). Measured on
       the Jeffcott rotor (lemon bore 8×32, 200 revolutions at 0.8 Ω_th, rtol 1e-8) it needs 30 k
       RHS evaluations against Dopri8's 43 k, and is the faster of the two for rtol ≳ 1e-9 on a
       non-stiff model: rigid or soft pedestals, bearing films whose fastest mode is within ~100×
@@ -403,7 +427,11 @@ def simulate(
       `max_steps`.
     - `solver`: a diffrax solver (see above). `rtol`, `atol`: tolerances on the scaled state
       (positions in c_b, velocities in √(g c_b)); `atol` defaults to `rtol`·1e-2.
-    - `max_steps`: the step budget; `dt0` [s]: first step (default: diffrax's estimate).
+    - `max_steps`: the step budget. Default: scaled with the run, 4 × the larger of
+      `ACCURACY_STEPS_PER_PERIOD` (100) steps per whirl period and, for an explicit solver,
+      (t1 − t0)·|λ|max/3 stability-bound steps, rounded up to a power of two (so few distinct
+      budgets are compiled), at least 16 384; 200 000 when `t0`, `t1` or `q0` are traced.
+      `dt0` [s]: first step (default: diffrax's estimate).
     - `rub_limit`: stop when any journal's ε_rub (film-based eccentricity ratio relative to its
       housing, `rub_ratios`; = |e|/c_b for a circular bore) reaches this value, in (0, 1); the time
       is located by root finding on the dense output (`root_finder`, default optimistix Newton).
@@ -502,8 +530,7 @@ def simulate(
         raise ValueError(f"n_save = {n_save!r} is invalid: must be an integer >= 2")
     rtol = v.positive("rtol", jnp.asarray(rtol, dtype))
     atol = v.positive("atol", jnp.asarray(rtol * 1e-2 if atol is None else atol, dtype))
-    if solver is None:
-        solver = diffrax.Tsit5()
+    solver, max_steps = _choose_solver(system, omega, q0, t0, t1, solver, max_steps)
     if root_finder is None:
         tol = float(jnp.finfo(dtype).eps) ** 0.75
         root_finder = optx.Newton(rtol=tol, atol=tol)
@@ -535,11 +562,62 @@ def simulate(
         controller_kw=controller_kw,
     )
     result = SimulationResult(
-        system=system, omega=omega, rub_limit=rub_limit, t0=t0, autonomous=autonomous, **out
+        system=system,
+        omega=omega,
+        rub_limit=rub_limit,
+        t0=t0,
+        autonomous=autonomous,
+        solver=type(solver).__name__,
+        **out,
     )
     if throw:
         result = _raise_on_failure(result)
     return result
+
+
+def _spectrum_ratio(system, omega, q0, t0):
+    """(|λ|max/ω_w, |λ|max, ω_w) of the Jacobian at `q0` and the speed at `t0`, or None when the
+    inputs are traced."""
+    om = omega.omega(t0) if isinstance(omega, AbstractSpeedProfile) else omega
+    leaves = [x for x in jax.tree_util.tree_leaves((system, om, q0)) if isinstance(x, jax.Array)]
+    if not all(v.is_concrete(x) for x in leaves):
+        return None
+    # The program `linear_stability` compiles for this system (one compile serves both).
+    _, modes = _jacobian_modes(system, q0, jnp.asarray(om, q0.dtype))
+    lam = np.asarray(modes.eigenvalues)
+    fastest = float(np.max(np.abs(lam)))
+    osc = lam[lam.imag > 1e-9 * (fastest + 1.0)]
+    whirl = float(osc[np.argmax(osc.real)].imag) if osc.size else max(float(om), 1e-12)
+    return fastest / whirl, fastest, whirl
+
+
+def _choose_solver(system, omega, q0, t0, t1, solver, max_steps):
+    """The solver ("auto": by the spectrum at `q0`) and the step budget (None: by the run's
+    length in whirl periods and, for an explicit solver, its stability-bound steps)."""
+    auto = solver is None or (isinstance(solver, str) and solver == "auto")
+    if isinstance(solver, str) and not auto:
+        raise ValueError(
+            f'solver = {solver!r} is invalid: must be "auto", None or a diffrax solver'
+        )
+    spectrum = None
+    if auto or max_steps is None:
+        spectrum = _spectrum_ratio(system, omega, q0, t0)
+    if auto:
+        stiff = spectrum is not None and spectrum[0] > STIFF_RATIO
+        solver = diffrax.Kvaerno5() if stiff else diffrax.Tsit5()
+    if max_steps is None:
+        if spectrum is None or not _concrete(t0, t1):
+            max_steps = 200_000
+        else:
+            _, fastest, whirl = spectrum
+            span = float(t1) - float(t0)
+            steps = ACCURACY_STEPS_PER_PERIOD * span * whirl / (2 * np.pi)
+            if not isinstance(solver, diffrax.AbstractImplicitSolver):
+                steps = max(steps, span * fastest / 3.0)
+            max_steps = max(MIN_MAX_STEPS, 1 << int(np.ceil(np.log2(4 * steps + 1))))
+    elif int(max_steps) < 1:
+        raise ValueError(f"max_steps = {max_steps!r} is invalid: must be an integer >= 1")
+    return solver, int(max_steps)
 
 
 def _raise_on_failure(result: SimulationResult) -> SimulationResult:
