@@ -7,6 +7,8 @@ attaches an `equinox.error_if`, so the same message is raised when the compiled 
 
 from __future__ import annotations
 
+import contextlib
+
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -29,8 +31,35 @@ def as_float(name: str, value) -> jax.Array:
     return arr
 
 
+_COLLECTORS: list[list] = []
+
+
+@contextlib.contextmanager
+def collected_checks():
+    """Inside this block, a check on traced values is recorded, not attached as an
+    `eqx.error_if` (a host callback, which the persistent compilation cache cannot keep):
+    **yields** the list of `(bad, message)` pairs, which the caller turns into a status with
+    `first_failure` and reports on the host. For the top level of a compiled program only (model
+    construction under `vmap`): a check traced inside a loop body would leak its tracer."""
+    bucket: list = []
+    _COLLECTORS.append(bucket)
+    try:
+        yield bucket
+    finally:
+        _COLLECTORS.pop()
+
+
+def first_failure(bucket) -> jax.Array:
+    """0 when every recorded check passed, else 1 + the index of the first that failed."""
+    if not bucket:
+        return jnp.asarray(0, jnp.int32)
+    bads = jnp.stack([jnp.any(b) for b, _ in bucket])
+    return jnp.where(jnp.any(bads), jnp.argmax(bads) + 1, 0).astype(jnp.int32)
+
+
 def check(name: str, value, bad, message: str) -> jax.Array:
-    """Raise (concrete) or attach `eqx.error_if` (traced) where `bad` holds.
+    """Raise (concrete) or attach `eqx.error_if` (traced) where `bad` holds; inside
+    `collected_checks`, a traced check is recorded there instead.
 
     **Arguments:**
     - `name`: the argument's name, used in the message.
@@ -42,6 +71,9 @@ def check(name: str, value, bad, message: str) -> jax.Array:
         if bool(np.any(np.asarray(bad))):
             shown = np.asarray(value)
             raise ValueError(f"{name} = {shown.tolist()!r} is invalid: {message}")
+        return value
+    if _COLLECTORS:
+        _COLLECTORS[-1].append((bad, f"{name} is invalid: {message}"))
         return value
     return eqx.error_if(value, bad, f"{name} is invalid: {message}")
 

@@ -197,3 +197,47 @@ def test_sharded_sweep_equals_unsharded():
         np.testing.assert_array_equal(np.isnan(a), np.isnan(b), err_msg=k)
         ok = ~np.isnan(b)
         np.testing.assert_allclose(a[ok], b[ok], rtol=1e-10, err_msg=k)
+
+
+def _short(point):
+    b = rj.bearing.ShortBearing(
+        radius=0.05, length=0.05, clearance=100e-6, viscosity=point["viscosity"]
+    )
+    return rj.presets.jeffcott(disk_mass=100.0, journal_mass=10.0, shaft_stiffness=5e7, bearing=b)
+
+
+def _callbacks(jaxpr):
+    """The host-callback primitives anywhere in a jaxpr, nested programs included."""
+    from jax.extend import core as jcore
+
+    found = []
+    for eqn in jaxpr.eqns:
+        if "callback" in eqn.primitive.name:
+            found.append(eqn.primitive.name)
+        for param in eqn.params.values():
+            for sub in param if isinstance(param, (tuple, list)) else (param,):
+                if isinstance(sub, jcore.ClosedJaxpr):
+                    found += _callbacks(sub.jaxpr)
+                elif isinstance(sub, jcore.Jaxpr):
+                    found += _callbacks(sub)
+    return found
+
+
+def test_invalid_point_is_reported_on_the_host():
+    """A model check that fails at one point (a negative viscosity) is raised by `sweep` with the
+    point and the check's own message; the compiled chunk carries the checks as a status, not as
+    host callbacks (which the persistent compilation cache cannot keep)."""
+    import jax
+
+    from rotorjax.analysis._sweep import _chunk
+
+    params = {"viscosity": jnp.asarray([0.02, -0.01])}
+    with pytest.raises(
+        ValueError,
+        match=r"sweep: point 1 \(\{'viscosity': -0.01\}\): viscosity is invalid: must be > 0",
+    ):
+        sweep(_short, params, (50.0, 3000.0), progress=False, n_scan=8)
+    ranges = jnp.tile(jnp.asarray([50.0, 3000.0]), (2, 1))
+    program = lambda p, r: eqx.filter(_chunk(_short, p, r, 8, 2.0, "kuznetsov"), eqx.is_array)
+    jaxpr = jax.make_jaxpr(program)(params, ranges)
+    assert _callbacks(jaxpr.jaxpr) == []

@@ -60,7 +60,9 @@ ACCURACY_STEPS_PER_PERIOD = 100
 """The step budget per whirl period for accuracy (an adaptive 5th-order step at rtol ~1e-8 takes
 ~50 on a non-stiff model)."""
 
-MIN_MAX_STEPS = 16_384
+MIN_MAX_STEPS = 200_000
+"""The least default budget: every ordinary run shares this one (a budget is a compile-time
+constant of the solve, so each distinct value is a program of its own)."""
 
 # Incremented each time the solve is traced (compiled): tests use it to check that new values of
 # q0, t1 or physical parameters reuse the compiled solve.
@@ -261,13 +263,16 @@ def _solve(
     scale, w_ref = state_scale(system, dtype)
     q_ref = q0
     speed = omega
+    # The field guards the shell itself (NaN past it, so the step is rejected), so the bearings'
+    # own shell check, a host callback in every force evaluation, is left out.
+    unchecked = system.unchecked()
 
     def field(t, u, args):
         q = u * scale
         tt = None if autonomous else t
         bad = ~(jnp.max(rub_ratios(system, q, tt)) < 1.0) | ~jnp.all(jnp.isfinite(q))
         q_safe = jnp.where(bad, q_ref, q)
-        dq = system.f(q_safe, speed) if autonomous else system.f(q_safe, speed, t)
+        dq = unchecked.f(q_safe, speed) if autonomous else unchecked.f(q_safe, speed, t)
         return jnp.where(bad, jnp.nan, dq / scale)
 
     conds, kinds = [], []
@@ -429,8 +434,9 @@ def simulate(
       (positions in c_b, velocities in √(g c_b)); `atol` defaults to `rtol`·1e-2.
     - `max_steps`: the step budget. Default: scaled with the run, 4 × the larger of
       `ACCURACY_STEPS_PER_PERIOD` (100) steps per whirl period and, for an explicit solver,
-      (t1 − t0)·|λ|max/3 stability-bound steps, rounded up to a power of two (so few distinct
-      budgets are compiled), at least 16 384; 200 000 when `t0`, `t1` or `q0` are traced.
+      (t1 − t0)·|λ|max/3 stability-bound steps, rounded up to a power of two, and at least
+      `MIN_MAX_STEPS` (200 000, so that ordinary runs share one compiled solve); 200 000 when
+      `t0`, `t1` or `q0` are traced.
       `dt0` [s]: first step (default: diffrax's estimate).
     - `rub_limit`: stop when any journal's ε_rub (film-based eccentricity ratio relative to its
       housing, `rub_ratios`; = |e|/c_b for a circular bore) reaches this value, in (0, 1); the time

@@ -8,6 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array
 
+from .. import _validation as v
 from ..bearing._base import Scalar
 from ..system._base import AbstractSystem
 from ._equilibrium import EquilibriumResult, equilibrium, equilibrium_branch
@@ -80,15 +81,22 @@ class StabilityResult(eqx.Module):
 def linear_stability(system: AbstractSystem, omega, *, equilibrium_result=None) -> StabilityResult:
     """Eigenvalues and eigenvectors of J = ∂f/∂q at the equilibrium q*(Ω)."""
     eq = equilibrium(system, omega) if equilibrium_result is None else equilibrium_result
-    jac, modes = _jacobian_modes(system, eq.q, eq.omega)
+    q = v.check(
+        "equilibrium_result",
+        eq.q,
+        ~system.inside_clearance(eq.q),
+        "a journal lies at or outside its bearing clearance",
+    )
+    jac, modes = _jacobian_modes(system, q, eq.omega)
     return StabilityResult(equilibrium=eq, jacobian=jac, modes=modes)
 
 
 @eqx.filter_jit
 def _jacobian_modes(system, q, omega):
     """J and its modes as one compiled program (run eagerly, each operation is a program of its
-    own)."""
-    jac = jacobian(system, q, omega)
+    own). The caller checks that `q` lies inside the clearance; the bearings' own check would be
+    a host callback, which the persistent compilation cache cannot keep."""
+    jac = jacobian(system.unchecked(), q, omega)
     return jac, modes_of(jac, omega)
 
 

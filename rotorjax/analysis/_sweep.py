@@ -59,6 +59,7 @@ import numpy as np
 from jax.sharding import Mesh, PartitionSpec
 
 from .._compat import lineax_ignores_sharding as _lineax_ignores_sharding
+from .._validation import collected_checks, first_failure
 from ..system._base import AbstractSystem
 from ._hopf import hopf
 from ._threshold import FOUND, STATUS_MESSAGES
@@ -134,10 +135,16 @@ _AXIS = "points"
 def _chunk(make_system, params, ranges, n_scan, max_whirl_ratio, route, mesh=None):
     """One chunk, vmapped (and, with a `mesh`, laid over its devices by `shard_map`); compiled
     once per (make_system, chunk size, settings, mesh). The non-array parts of the output (the
-    systems' static fields) come back as they are."""
+    systems' static fields, the checks' messages) come back as they are.
+
+    The input checks of each point's model and ranges are collected (`collected_checks`) into a
+    per-point code, with their messages beside, instead of host callbacks: the program holds
+    none, so the persistent compilation cache can keep it, and `sweep` raises on the host."""
 
     def one(p, r):
-        return _point(make_system(p), (r[0], r[1]), n_scan, max_whirl_ratio, route)
+        with collected_checks() as checks:
+            out = _point(make_system(p), (r[0], r[1]), n_scan, max_whirl_ratio, route)
+        return (*out, first_failure(checks), tuple(m for _, m in checks))
 
     batched = eqx.filter_vmap(one)
     if mesh is None:
@@ -570,7 +577,12 @@ def sweep(
     arrays = jax.tree_util.tree_map(
         lambda *xs: jnp.concatenate(xs)[:n], *[eqx.filter(o, eqx.is_array) for o in outs]
     )
-    hopf_results, point = eqx.combine(arrays, static)
+    hopf_results, point, invalid, messages = eqx.combine(arrays, static)
+    invalid = np.asarray(invalid)
+    if np.any(invalid > 0):
+        i = int(np.argmax(invalid > 0))
+        values = jax.tree_util.tree_map(lambda x: x[i].tolist(), params_np)
+        raise ValueError(f"sweep: point {i} ({values}): {messages[int(invalid[i]) - 1]}")
     table = jax.tree_util.tree_map(np.asarray, point)
     result = SweepResult(
         params=params_np,
