@@ -5,7 +5,7 @@
 jax/jaxlib version, the device and the XLA flags, so a second process that builds the same
 program loads it instead of compiling it. JAX does not write a program that holds a host callback
 (`jax.debug.print`, `equinox.error_if`, `throw=True` inside optimistix or diffrax), which is why the
-analyses return a status (`rotorjax._results`) and raise on the host instead.
+compiled analyses carry their failures out as statuses and the public functions raise on the host.
 """
 
 from __future__ import annotations
