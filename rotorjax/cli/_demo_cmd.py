@@ -718,7 +718,8 @@ def run(args) -> int:
     print(_table(lines, line_docs, cases))
     print(
         f"  timing: sweep {t_sweep:.1f} s, branches and transients {t_sim:.1f} s, "
-        f"total {time.perf_counter() - t_start:.1f} s (most of it JIT compilation on a first run)"
+        f"total {time.perf_counter() - t_start:.1f} s (a first run is mostly compilation; later runs "
+        "load the compiled programs from the cache)"
     )
     print(f"  wrote {len(files)} files to {out}/:")
     for p in files.values():
