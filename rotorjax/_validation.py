@@ -108,7 +108,7 @@ FLOAT64_NEEDED = (
 below float32's resolution (1.2e-7), so it cannot converge whatever the load."""
 
 
-def failure_cause(dtype, otherwise: str) -> str:
-    """`FLOAT64_NEEDED` when `dtype` is narrower than float64, else `otherwise` (the likely
-    physical cause of a failed solve)."""
-    return FLOAT64_NEEDED if jnp.dtype(dtype).itemsize < 8 else otherwise
+def failure_cause(dtype, otherwise: str, *, prefix: str = "") -> str:
+    """`prefix + FLOAT64_NEEDED` when `dtype` is narrower than float64, else `otherwise` (the
+    likely physical cause of a failed solve, or "" when there is none to name)."""
+    return prefix + FLOAT64_NEEDED if jnp.dtype(dtype).itemsize < 8 else otherwise

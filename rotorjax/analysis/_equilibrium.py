@@ -201,7 +201,7 @@ def equilibrium(
             ~ok,
             f"Newton did not converge at omega = {v.fmt_value(omega)} rad/s "
             f"(last residual max|force|/(M g) = {v.fmt_value(res)})"
-            + ("; " + v.FLOAT64_NEEDED if q.dtype.itemsize < 8 else ""),
+            + v.failure_cause(q.dtype, "", prefix="; "),
         )
     return EquilibriumResult(
         q=q,

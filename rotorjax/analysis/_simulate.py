@@ -613,7 +613,7 @@ def _choose_solver(system, omega, q0, t0, t1, solver, max_steps):
         solver = diffrax.Kvaerno5() if stiff else diffrax.Tsit5()
     if max_steps is None:
         if spectrum is None or not _concrete(t0, t1):
-            max_steps = 200_000
+            max_steps = MIN_MAX_STEPS
         else:
             _, fastest, whirl = spectrum
             span = float(t1) - float(t0)
