@@ -16,9 +16,25 @@ from .._constants import DEFAULT_GRID as _DEFAULT_GRID, LEMON_DEFAULT_PADS_DEG
 from ._base import AbstractBearing, Scalar, check_inside
 from ._cavitation import positive_part_integral
 from ._reynolds import solve_reference, solve_separable
+from ._swift_stieber import solve_swift_stieber
 
 DEFAULT_GRID = _DEFAULT_GRID
 TWO_PI = 2.0 * np.pi
+
+CAVITATION_MODELS = ("gumbel", "reynolds")
+"""The film-rupture conditions of the finite-difference bearings (`cavitation=`):
+
+- `"gumbel"` (default; the paper's, used by the Hopf analysis): the half-Sommerfeld condition. The
+  Reynolds equation is solved over the whole pad and only the positive part of the pressure
+  carries load. It violates mass conservation at the rupture line, but its force is smooth to third
+  order in the journal position (`_cavitation.py`).
+- `"reynolds"`: the Swift–Stieber condition, p ≥ 0 with ∂p/∂n = 0 at the rupture boundary, as in
+  the Raimondi–Boyd charts and bearing databooks. Solved as a linear complementarity problem on the
+  same grid (`_swift_stieber.py`); it costs a few block-tridiagonal solves per force. Its derivatives are
+  those at the converged set of full-film nodes: piecewise smooth, with jumps where a node changes
+  set. `hopf` runs on it unchanged and takes its l1 from those derivatives, so a Hopf type on
+  `"reynolds"` should be checked on a finer grid (or by simulation) before it is trusted.
+"""
 
 
 class PadGeometry(eqx.Module):
@@ -199,9 +215,15 @@ class AbstractReynoldsBearing(AbstractBearing):
             h3 = h_node**3
             h3h = h_mid**3
             if periodic:
-                p = solve(h3[:-1], h3h, rhs[:-1], dth, k2, n_axial, periodic=True, half=half)
+                h3, rhs = h3[:-1], rhs[:-1]
+            if self.cavitation == "reynolds":
+                # The full-Sommerfeld field picks the first guess of the ruptured nodes.
+                guess = solve(h3, h3h, rhs, dth, k2, n_axial, periodic=periodic, half=True)
+                p = solve_swift_stieber(
+                    h3, h3h, rhs, dth, k2, n_axial, periodic=periodic, half=half, guess=guess
+                )
             else:
-                p = solve(h3, h3h, rhs, dth, k2, n_axial, periodic=False, half=half)
+                p = solve(h3, h3h, rhs, dth, k2, n_axial, periodic=periodic, half=half)
             return h_node, jnp.minimum(jnp.min(h_node), jnp.min(h_mid)), p
 
         h, hmin, p = jax.vmap(one_pad)(dtheta, geo.cx, geo.cy, geo.cp, cos_n, sin_n, cos_m, sin_m)
@@ -277,12 +299,18 @@ class AbstractReynoldsBearing(AbstractBearing):
         return c * jnp.min(jnp.where(inside, geo.cp - r, edge))
 
 
-def _common_fields(self, radius, length, clearance, viscosity, grid):
+def _common_fields(self, radius, length, clearance, viscosity, grid, cavitation):
     self.radius = v.positive("radius", radius)
     self.length = v.positive("length", length)
     self.clearance = v.positive("clearance", clearance)
     self.viscosity = v.positive("viscosity", viscosity)
     self.grid = _validate_grid(grid)
+    if cavitation not in CAVITATION_MODELS:
+        raise ValueError(
+            f"cavitation = {cavitation!r} is invalid: must be one of "
+            + ", ".join(repr(c) for c in CAVITATION_MODELS)
+        )
+    self.cavitation = cavitation
     self.check_shell = True
 
 
@@ -299,7 +327,8 @@ class PlainBearing(AbstractReynoldsBearing):
       are the pads.
 
     **Fields (SI):** `radius` R, `length` L, `clearance` c_b [m]; `viscosity` μ [Pa·s]; `grid` =
-    (n_axial, n_theta), intervals in x̄ over the whole length and in θ on each pad.
+    (n_axial, n_theta), intervals in x̄ over the whole length and in θ on each pad; `cavitation`,
+    `"gumbel"` (default) or `"reynolds"` (see `CAVITATION_MODELS`).
     """
 
     radius: Scalar
@@ -310,6 +339,7 @@ class PlainBearing(AbstractReynoldsBearing):
     grooves: tuple[float, ...] = eqx.field(static=True)
     groove_width: float = eqx.field(static=True)
     grid: tuple[int, int] = eqx.field(static=True)
+    cavitation: str = eqx.field(static=True)
 
     def __init__(
         self,
@@ -321,8 +351,9 @@ class PlainBearing(AbstractReynoldsBearing):
         grooves=(),
         groove_width=0.0,
         grid=DEFAULT_GRID,
+        cavitation="gumbel",
     ):
-        _common_fields(self, radius, length, clearance, viscosity, grid)
+        _common_fields(self, radius, length, clearance, viscosity, grid, cavitation)
         g = _static_angles("grooves", grooves).reshape(-1)
         if np.any(~np.isfinite(g)):
             raise ValueError(f"grooves = {list(grooves)!r} is invalid: must be finite angles [rad]")
@@ -374,7 +405,7 @@ class PartialArcBearing(AbstractReynoldsBearing):
     """A single-pad (partial-arc) bearing, centred on the bearing centre.
 
     **Fields (SI):** `radius`, `length`, `clearance` [m], `viscosity` [Pa·s], `pads` = ((θ_S, θ_E),)
-    [rad] (a bare pair (θ_S, θ_E) is accepted), `grid`.
+    [rad] (a bare pair (θ_S, θ_E) is accepted), `grid`, `cavitation` (as `PlainBearing`).
     """
 
     radius: Scalar
@@ -384,9 +415,12 @@ class PartialArcBearing(AbstractReynoldsBearing):
     check_shell: bool = eqx.field(static=True)
     pads: tuple[tuple[float, float], ...] = eqx.field(static=True)
     grid: tuple[int, int] = eqx.field(static=True)
+    cavitation: str = eqx.field(static=True)
 
-    def __init__(self, *, radius, length, clearance, viscosity, pads, grid=DEFAULT_GRID):
-        _common_fields(self, radius, length, clearance, viscosity, grid)
+    def __init__(
+        self, *, radius, length, clearance, viscosity, pads, grid=DEFAULT_GRID, cavitation="gumbel"
+    ):
+        _common_fields(self, radius, length, clearance, viscosity, grid, cavitation)
         p = _validate_pads("pads", pads)
         if len(p) != 1:
             raise ValueError(
@@ -440,7 +474,8 @@ class LemonBoreBearing(AbstractReynoldsBearing):
 
     **Fields (SI):** `radius`, `length`, `clearance` c_b [m], `viscosity` [Pa·s], `preload`
     m = 1 − c_b/c_p ∈ [0, 1), `pads` [rad] (default `LEMON_DEFAULT_PADS`: 10°–170° and
-    190°–350°, i.e. 20° grooves at the horizontal split line), `grid`.
+    190°–350°, i.e. 20° grooves at the horizontal split line), `grid`, `cavitation` (as
+    `PlainBearing`).
     """
 
     radius: Scalar
@@ -451,6 +486,7 @@ class LemonBoreBearing(AbstractReynoldsBearing):
     preload: Scalar
     pads: tuple[tuple[float, float], ...] = eqx.field(static=True)
     grid: tuple[int, int] = eqx.field(static=True)
+    cavitation: str = eqx.field(static=True)
 
     def __init__(
         self,
@@ -462,8 +498,9 @@ class LemonBoreBearing(AbstractReynoldsBearing):
         preload=0.5,
         pads=LEMON_DEFAULT_PADS,
         grid=DEFAULT_GRID,
+        cavitation="gumbel",
     ):
-        _common_fields(self, radius, length, clearance, viscosity, grid)
+        _common_fields(self, radius, length, clearance, viscosity, grid, cavitation)
         self.preload = v.in_range("preload", preload, 0.0, 1.0)
         self.pads = _validate_pads("pads", pads)
 
@@ -489,7 +526,8 @@ class OffsetHalvesBearing(AbstractReynoldsBearing):
     centred journal: |x_L| + y_L < c_p.
 
     **Fields (SI):** `radius`, `length`, `clearance` c_b [m], `viscosity` [Pa·s], `preload` m,
-    `offset` x_L [m], `pads` [rad] (default as the lemon bore), `grid`.
+    `offset` x_L [m], `pads` [rad] (default as the lemon bore), `grid`, `cavitation` (as
+    `PlainBearing`).
     """
 
     radius: Scalar
@@ -501,6 +539,7 @@ class OffsetHalvesBearing(AbstractReynoldsBearing):
     offset: Scalar
     pads: tuple[tuple[float, float], ...] = eqx.field(static=True)
     grid: tuple[int, int] = eqx.field(static=True)
+    cavitation: str = eqx.field(static=True)
 
     def __init__(
         self,
@@ -513,8 +552,9 @@ class OffsetHalvesBearing(AbstractReynoldsBearing):
         preload=0.0,
         pads=LEMON_DEFAULT_PADS,
         grid=DEFAULT_GRID,
+        cavitation="gumbel",
     ):
-        _common_fields(self, radius, length, clearance, viscosity, grid)
+        _common_fields(self, radius, length, clearance, viscosity, grid, cavitation)
         self.preload = v.in_range("preload", preload, 0.0, 1.0)
         off = v.as_float("offset", offset)
         ratio = jnp.abs(off) / self.clearance
