@@ -36,20 +36,33 @@ def _printed(k):
 # The transcription of Tables 1–3, typed out again here so the data module is checked against the
 # paper, not against itself: Table 1 (λ, K̄ DE/NDE, Γ DE/NDE), Table 2 (L/D DE, NDE).
 TABLE_1 = {
-    1: (7.0, 1.08, 1.16, 0.52, 0.87), 2: (8.0, 1.16, 1.32, 0.88, 1.07),
-    3: (9.0, 0.98, 1.12, 0.86, 1.04), 4: (11.0, 0.24, 0.21, 1.06, 0.72),
-    5: (12.0, 0.20, 0.15, 1.00, 0.65), 6: (13.0, 0.14, 0.10, 0.92, 0.60),
+    1: (7.0, 1.08, 1.16, 0.52, 0.87),
+    2: (8.0, 1.16, 1.32, 0.88, 1.07),
+    3: (9.0, 0.98, 1.12, 0.86, 1.04),
+    4: (11.0, 0.24, 0.21, 1.06, 0.72),
+    5: (12.0, 0.20, 0.15, 1.00, 0.65),
+    6: (13.0, 0.14, 0.10, 0.92, 0.60),
 }
-TABLE_2 = {1: (0.77, 0.88), 2: (0.70, 0.70), 3: (0.70, 0.70),
-           4: (0.88, 0.89), 5: (0.88, 0.89), 6: (0.88, 0.89)}
+TABLE_2 = {
+    1: (0.77, 0.88),
+    2: (0.70, 0.70),
+    3: (0.70, 0.70),
+    4: (0.88, 0.89),
+    5: (0.88, 0.89),
+    6: (0.88, 0.89),
+}
 # Table 3, rows as printed (DE then NDE), six classes per row.
 TABLE_3 = {
     "mass_ratio_x": ((4.07, 0.33, 1.26, 0.12, 0.17, 0.15), (4.07, 0.46, 0.22, 0.12, 0.10, 0.10)),
     "mass_ratio_y": ((4.07, 11.46, 1.26, 0.12, 0.17, 0.15), (0.12, 0.37, 0.22, 0.12, 0.10, 0.10)),
-    "stiffness_ratio_x": ((6.87, 2.38, 2.26, 2.78, 25.81, 33.48),
-                          (3.23, 2.74, 5.57, 2.78, 10.32, 13.39)),
-    "stiffness_ratio_y": ((9.20, 15.43, 156.05, 10.39, 34.42, 44.66),
-                          (4.88, 3.27, 5.57, 10.39, 25.81, 33.48)),
+    "stiffness_ratio_x": (
+        (6.87, 2.38, 2.26, 2.78, 25.81, 33.48),
+        (3.23, 2.74, 5.57, 2.78, 10.32, 13.39),
+    ),
+    "stiffness_ratio_y": (
+        (9.20, 15.43, 156.05, 10.39, 34.42, 44.66),
+        (4.88, 3.27, 5.57, 10.39, 25.81, 33.48),
+    ),
     "damping_ratio_x": ((0.01, 0.45, 0.10, 0.10, 0.10, 0.10), (0.10, 0.33, 0.10, 0.10, 0.10, 0.10)),
     "damping_ratio_y": ((0.09, 0.33, 0.06, 0.06, 0.06, 0.06), (0.08, 0.23, 0.06, 0.06, 0.06, 0.06)),
 }
@@ -240,8 +253,12 @@ def test_threshold_speed_of_a_generator_class():
         " --xla_cpu_multi_thread_eigen=false"
     ).strip()
     out = subprocess.run(
-        [sys.executable, "-c", _THRESHOLD_SCRIPT], env=env, capture_output=True, text=True,
-        timeout=600, check=True,
+        [sys.executable, "-c", _THRESHOLD_SCRIPT],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=True,
     )
     res = json.loads(out.stdout.strip().splitlines()[-1])
     unit = res["unit"]

@@ -255,8 +255,12 @@ def test_segment_end_forces_satisfy_field_equilibrium():
     left, right = (np.asarray(a) for a in rotor.segment_end_forces(u))
     lengths = np.array([float(s.length) for s in rotor.segments])
     np.testing.assert_allclose(right[:, 1], left[:, 1], rtol=1e-12)
-    np.testing.assert_allclose(right[:, 0], left[:, 0] - lengths * left[:, 1], rtol=1e-10,
-                               atol=1e-12 * np.abs(left[:, 0]).max())
+    np.testing.assert_allclose(
+        right[:, 0],
+        left[:, 0] - lengths * left[:, 1],
+        rtol=1e-10,
+        atol=1e-12 * np.abs(left[:, 0]).max(),
+    )
 
 
 def test_lumped_inertia_and_geometry():
@@ -302,10 +306,14 @@ def test_state_layout_and_first_order_form():
     fx, fy = (-k @ ux).reshape(n, 2), (-k @ uy).reshape(n, 2)
     expect = np.stack(
         [
-            qn[:, 1], fx[:, 0] / m,
-            qn[:, 3], fy[:, 0] / m,
-            qn[:, 5], (fx[:, 1] - jp * omega * qn[:, 7]) / jd,
-            qn[:, 7], (fy[:, 1] + jp * omega * qn[:, 5]) / jd,
+            qn[:, 1],
+            fx[:, 0] / m,
+            qn[:, 3],
+            fy[:, 0] / m,
+            qn[:, 5],
+            (fx[:, 1] - jp * omega * qn[:, 7]) / jd,
+            qn[:, 7],
+            (fy[:, 1] + jp * omega * qn[:, 5]) / jd,
         ],
         -1,
     ).reshape(-1)
@@ -358,14 +366,17 @@ def test_tilting_disk_closed_form():
     k_tilt = classical_timoshenko(l, E * i_, G * a_ / _cowper_solid())[3, 3]
     jd = 0.6 + RHO * i_ * l / 2
     jp = 1.2 + RHO * i_ * l  # ρ·2I·l/2
-    free = [state_index(1, c) for c in (NodeState.PHI_X, NodeState.PHI_X_DOT, NodeState.PHI_Y,
-                                        NodeState.PHI_Y_DOT)]
+    free = [
+        state_index(1, c)
+        for c in (NodeState.PHI_X, NodeState.PHI_X_DOT, NodeState.PHI_Y, NodeState.PHI_Y_DOT)
+    ]
     keep = np.zeros(rotor.n_states, bool)
     keep[free] = True
     for omega in (0.0, 300.0, 3000.0):
         a = np.asarray(rotor.linear_matrices(omega))
-        w, sense, decay = _whirl(a, keep, [state_index(1, NodeState.PHI_X)],
-                                 [state_index(1, NodeState.PHI_Y)])
+        w, sense, decay = _whirl(
+            a, keep, [state_index(1, NodeState.PHI_X)], [state_index(1, NodeState.PHI_Y)]
+        )
         assert np.all(np.abs(decay) < 1e-9 * w.max())  # undamped
         root = np.sqrt((jp * omega) ** 2 + 4 * jd * k_tilt)
         fwd, bwd = (jp * omega + root) / (2 * jd), (-jp * omega + root) / (2 * jd)

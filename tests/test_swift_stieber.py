@@ -11,11 +11,11 @@ from rotorjax.bearing import (
     LemonBoreBearing,
     PartialArcBearing,
     PlainBearing,
+    _swift_stieber as ss,
     attitude_angle,
     coefficients,
     static_solution,
 )
-from rotorjax.bearing import _swift_stieber as ss
 from rotorjax.bearing._reynolds import _theta_coefficients, solve_separable
 
 R, MU, N_REV = 0.05, 0.02, 50.0
@@ -130,9 +130,7 @@ def test_block_kernel_equals_dense_lu_and_solves_the_lcp(periodic):
     guess = solve_separable(h3, h3h, rhs, dth, k2, n, periodic=periodic, half=True)
     args = (h3, h3h, rhs, dth, k2, n)
     block = ss.solve_swift_stieber(*args, periodic=periodic, guess=guess, half=True)
-    dense = ss.solve_swift_stieber(
-        *args, periodic=periodic, guess=guess, half=True, kernel="dense"
-    )
+    dense = ss.solve_swift_stieber(*args, periodic=periodic, guess=guess, half=True, kernel="dense")
     scale = float(jnp.max(jnp.abs(dense)))
     assert float(jnp.max(jnp.abs(block - dense))) < 1e-12 * scale
     # Complementarity, on the dense full-Sommerfeld operator of the half field.
@@ -179,9 +177,7 @@ def test_coefficients_against_central_differences():
         return np.asarray(jnp.stack(b.force(*z, OMEGA)))
 
     z0 = np.array([x, y, 0.0, 0.0])
-    jac = np.stack(
-        [(f(*(z0 + h * e)) - f(*(z0 - h * e))) / (2 * h) for e in np.eye(4)], axis=1
-    )
+    jac = np.stack([(f(*(z0 + h * e)) - f(*(z0 - h * e))) / (2 * h) for e in np.eye(4)], axis=1)
     ad = np.concatenate([np.asarray(k.K), np.asarray(k.C)], axis=1)
     np.testing.assert_allclose(-jac, ad, rtol=1e-6, atol=1e-6 * np.abs(ad).max())
 

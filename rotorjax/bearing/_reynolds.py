@@ -164,4 +164,3 @@ def solve_circumferential(h3_half, rhs, dtheta, *, periodic=False):
     p = tridiagonal_solve(sub, diag, sup, rhs[1:-1])
     zero = jnp.zeros((1,), p.dtype)
     return jnp.concatenate([zero, p, zero])
-

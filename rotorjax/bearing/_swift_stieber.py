@@ -180,9 +180,7 @@ def _block_solve(blocks, b):
     def transpose_solve(_, r):
         return _apply(_factor(jax.lax.stop_gradient(blocks).transpose()), r)
 
-    return jax.lax.custom_linear_solve(
-        blocks.matvec, b, solve, transpose_solve=transpose_solve
-    )
+    return jax.lax.custom_linear_solve(blocks.matvec, b, solve, transpose_solve=transpose_solve)
 
 
 jax.tree_util.register_pytree_node(
