@@ -53,6 +53,14 @@ class AbstractBearing(eqx.Module):
         clearance c_b, h_min = c_b − |e| (the short bearing); a lobed bore overrides it."""
         return self.clearance - eccentricity(x, y)
 
+    def min_film_location(self, x, y):
+        """`(h_min [m], θ [rad])`: the minimum film thickness and the angle where it occurs (θ from
+        +x towards +y, in [0, 2π)). This default is the circular bore of `min_film`: the film is
+        thinnest in the direction of the eccentricity."""
+        nz = (x != 0) | (y != 0)
+        angle = jnp.arctan2(jnp.where(nz, y, 0.0), jnp.where(nz, x, 1.0))
+        return self.min_film(x, y), jnp.mod(angle, 2 * np.pi)
+
     def sommerfeld(self, omega, load):
         """Textbook Sommerfeld number S = μ·N·L·D·(R/c_b)²/W for `load` W [N] on this bearing."""
         return dimensionless.sommerfeld(

@@ -281,6 +281,11 @@ class AbstractReynoldsBearing(AbstractBearing):
 
     def min_film(self, x, y):
         """The minimum film thickness h_min [m] over all pads, exact between grid nodes."""
+        return self.min_film_location(x, y)[0]
+
+    def min_film_location(self, x, y):
+        """`(h_min [m], θ [rad])`: the minimum film thickness over all pads and the angle where it
+        occurs (θ from +x towards +y, in [0, 2π)), exact between grid nodes."""
         c = self.clearance
         geo = self.pad_geometry()
         exl, eyl = x / c - geo.cx, y / c - geo.cy
@@ -295,8 +300,13 @@ class AbstractReynoldsBearing(AbstractBearing):
         def film(th):
             return geo.cp - exl * jnp.cos(th) - eyl * jnp.sin(th)
 
-        edge = jnp.minimum(film(geo.start), film(geo.end))
-        return c * jnp.min(jnp.where(inside, geo.cp - r, edge))
+        h_start, h_end = film(geo.start), film(geo.end)
+        edge = jnp.minimum(h_start, h_end)
+        edge_angle = jnp.where(h_start <= h_end, geo.start, geo.end)
+        per_pad = jnp.where(inside, geo.cp - r, edge)
+        k = jnp.argmin(per_pad)
+        angle = jnp.where(inside, ang, edge_angle)[k]
+        return c * per_pad[k], jnp.mod(angle, TWO_PI)
 
 
 def _common_fields(self, radius, length, clearance, viscosity, grid, cavitation):

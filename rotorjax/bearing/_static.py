@@ -14,6 +14,7 @@ from .. import _validation as v
 from .._results import EquilibriumError, Status
 from ._base import AbstractBearing, Scalar, eccentricity, without_shell_check
 from ._fdm import AbstractReynoldsBearing, PressureField
+from ._performance import film_performance
 
 
 class DynamicCoefficients(eqx.Module):
@@ -53,8 +54,17 @@ class StaticResult(eqx.Module):
       to the eccentricity vector, positive in the direction of rotation.
     - `sommerfeld` S = μ·N·L·D·(R/c_b)²/W (N in rev/s) and `sommerfeld_o` = S/2, the paper's S_o
       with W = M·g/2.
-    - `h_min` [m], `p_max` [Pa]; `pressure`: the field (`PressureField`) for finite-length bearings,
-      `None` for `ShortBearing`.
+    - `h_min` [m] and `h_min_angle` [rad], where it occurs; `p_max` [Pa] and `p_max_angle` [rad]
+      (the grid node; `None` for `ShortBearing`). Angles θ from +x towards +y, in [0, 2π).
+    - `pressure`: the field (`PressureField`) for finite-length bearings, `None` for `ShortBearing`.
+    - `specific_load` W/(L·D) [Pa].
+    - `friction_torque` [N·m] on the journal and `power_loss` = TΩ [W], the heat the film makes.
+    - `flow_inlet` [m³/s], the circumferential oil flow into the film, and `flow_side` [m³/s], the
+      leakage out of both ends (`_performance.py` for finite-length bearings; the short-bearing
+      closed forms U·L·h_max/2 and U·L·e for `ShortBearing`).
+    - The textbook dimensionless forms: `friction_variable` (R/c_b)·f with f = F_friction/W,
+      `flow_variable` Q_inlet/(R·c_b·N·L) and `side_flow_ratio` Q_side/Q_inlet (N in rev/s), as
+      in Raimondi and Boyd's charts.
     - `coefficients`: the 8 linearised coefficients there (`DynamicCoefficients`).
     - `residual`: |F + load|/|load| at the solution; `steps`: solver iterations.
     """
@@ -66,8 +76,18 @@ class StaticResult(eqx.Module):
     sommerfeld: Scalar
     sommerfeld_o: Scalar
     h_min: Scalar
+    h_min_angle: Scalar
     p_max: Scalar | None
+    p_max_angle: Scalar | None
     pressure: PressureField | None
+    specific_load: Scalar
+    friction_torque: Scalar
+    power_loss: Scalar
+    flow_inlet: Scalar
+    flow_side: Scalar
+    friction_variable: Scalar
+    flow_variable: Scalar
+    side_flow_ratio: Scalar
     coefficients: DynamicCoefficients
     omega: Scalar
     load: Float[Array, 2]
@@ -210,6 +230,20 @@ def attitude_angle(x, y, load, omega):
     return jnp.arctan2(wx * y - wy * x, wx * x + wy * y) * jnp.sign(omega)
 
 
+def _short_performance(bearing, x, y, omega, fx, fy):
+    """Friction force, inlet and side flow of the short (Ocvirk) bearing: Couette shear over the
+    full 360° film, μUR·L·2π/(c√(1 − ε²)), plus the Poiseuille term (x·F_y − y·F_x)/(2R), exact
+    for a circular bore whatever the pressure; the short-bearing flows U·L·h_max/2 in and U·L·e out
+    of the ends (the circumferential pressure flow is neglected in that theory)."""
+    c, r, length, mu = bearing.clearance, bearing.radius, bearing.length, bearing.viscosity
+    u = omega * r  # omega > 0 (static_solution checks)
+    e = eccentricity(x, y)
+    eps = e / c
+    couette = mu * u * r * length * 2 * jnp.pi / (c * jnp.sqrt(1 - eps**2))
+    friction = couette + (x * fy - y * fx) / (2 * r)
+    return friction, 0.5 * u * length * (c + e), u * length * e
+
+
 @eqx.filter_jit
 def _static_core(bearing, wvec, omega, solver, max_steps):
     bearing = without_shell_check(bearing)  # the position lies inside the shell by construction
@@ -223,9 +257,16 @@ def _static_core(bearing, wvec, omega, solver, max_steps):
     if isinstance(bearing, AbstractReynoldsBearing):
         field = bearing.pressure(x, y, 0.0, 0.0, omega)
         p_max = jnp.max(field.p)
+        k = jnp.unravel_index(jnp.argmax(field.p), field.p.shape)
+        p_max_angle = jnp.mod(jnp.asarray(field.theta)[k[0], k[2]], 2 * jnp.pi)
+        friction, flow_in, flow_side = film_performance(bearing, x, y, omega, field)
     else:
-        field, p_max = None, None
-    h_min = bearing.min_film(x, y)
+        field, p_max, p_max_angle = None, None, None
+        fx, fy = bearing.force(x, y, 0.0, 0.0, omega)
+        friction, flow_in, flow_side = _short_performance(bearing, x, y, omega, fx, fy)
+    h_min, h_min_angle = bearing.min_film_location(x, y)
+    r, length = bearing.radius, bearing.length
+    rev_s = omega / (2 * jnp.pi)
     out = StaticResult(
         x=x,
         y=y,
@@ -234,8 +275,18 @@ def _static_core(bearing, wvec, omega, solver, max_steps):
         sommerfeld=s,
         sommerfeld_o=0.5 * s,
         h_min=h_min,
+        h_min_angle=h_min_angle,
         p_max=p_max,
+        p_max_angle=p_max_angle,
         pressure=field,
+        specific_load=wmag / (length * 2 * r),
+        friction_torque=friction * r,
+        power_loss=friction * r * omega,
+        flow_inlet=flow_in,
+        flow_side=flow_side,
+        friction_variable=r / c * friction / wmag,
+        flow_variable=flow_in / (r * c * rev_s * length),
+        side_flow_ratio=flow_side / flow_in,
         coefficients=coefficients(bearing, x, y, omega),
         omega=omega,
         load=wvec,
