@@ -1,7 +1,9 @@
 """Fluid-film bearings: geometry, the Reynolds solve, cavitation, forces and coefficients."""
 
 from ._base import AbstractBearing as AbstractBearing
+from ._checks import sanity_warnings as sanity_warnings
 from ._fdm import (
+    CAVITATION_MODELS as CAVITATION_MODELS,
     DEFAULT_GRID as DEFAULT_GRID,
     LEMON_DEFAULT_PADS as LEMON_DEFAULT_PADS,
     AbstractReynoldsBearing as AbstractReynoldsBearing,

@@ -53,6 +53,11 @@ class AbstractBearing(eqx.Module):
         clearance c_b, h_min = c_b − |e| (the short bearing); a lobed bore overrides it."""
         return self.clearance - eccentricity(x, y)
 
+    def groove_angles(self) -> tuple[float, ...]:
+        """The angles [rad] of the axial supply grooves (θ from +x towards +y): the mid-angles of
+        the gaps between pads. This default is a bore without grooves."""
+        return ()
+
     def min_film_location(self, x, y):
         """`(h_min [m], θ [rad])`: the minimum film thickness and the angle where it occurs (θ from
         +x towards +y, in [0, 2π)). This default is the circular bore of `min_film`: the film is

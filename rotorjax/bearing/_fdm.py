@@ -181,6 +181,19 @@ class AbstractReynoldsBearing(AbstractBearing):
     def pad_arcs(self) -> np.ndarray:
         """The pads' (θ_start, θ_end) [rad], a static `(pads, 2)` numpy array."""
 
+    def groove_angles(self):
+        """See `AbstractBearing.groove_angles`: the mid-angles of the gaps between the pad arcs
+        (a plain bearing's `grooves`)."""
+        arcs = np.asarray(self.pad_arcs(), float)
+        arcs = arcs[np.argsort(np.mod(arcs[:, 0], TWO_PI))]
+        out = []
+        for k in range(len(arcs)):
+            end = arcs[k, 1]
+            nxt = arcs[(k + 1) % len(arcs), 0] + (TWO_PI if k == len(arcs) - 1 else 0.0)
+            if nxt - end > 1e-9:
+                out.append(float(np.mod(0.5 * (end + nxt), TWO_PI)))
+        return tuple(out)
+
     def _pad_tables(self):
         """Per pad (numpy constants, from the static arcs): θ at the nodes `(pads, n_theta + 1)`,
         the step Δθ `(pads,)`, and the cosines and sines at the nodes and the half nodes."""
@@ -391,6 +404,10 @@ class PlainBearing(AbstractReynoldsBearing):
     @property
     def periodic(self):
         return len(self.grooves) == 0
+
+    def groove_angles(self):
+        """See `AbstractBearing.groove_angles`: `grooves` (a zero-width groove is a feed line)."""
+        return tuple(self.grooves)
 
     def pad_arcs(self):
         g = np.asarray(self.grooves, dtype=np.float64)

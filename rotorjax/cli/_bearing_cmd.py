@@ -20,8 +20,10 @@ _DEFAULT = textwrap.fill(
 HELP = "static performance of one bearing: eccentricity, attitude, h_min, p_max, 8 coefficients"
 DESCRIPTION = f"""\
 Solve the static equilibrium of one journal bearing under a steady load and print its performance:
-eccentricity ratio, attitude angle, journal position, Sommerfeld numbers, minimum film, peak
-pressure, and the 8 stiffness and damping coefficients in SI and load-normalised form.
+eccentricity ratio, attitude angle, journal position, Sommerfeld numbers, minimum film and peak
+pressure (and where they occur), specific load, friction power loss, oil flow (inlet and side
+leakage), the Raimondi–Boyd dimensionless forms, the 8 stiffness and damping coefficients in SI
+and load-normalised form, and warnings on values a bearing engineer would question.
 
 The bearing comes from flags, or from the [bearing] and [operating] tables of a TOML model file
 with flags overriding it. Without either it is the built-in default:
@@ -29,7 +31,11 @@ with flags overriding it. Without either it is the built-in default:
   W = {_model.default_operating().load / 1e3:g} kN at {_model.default_operating().speed_rpm:g} rpm.
 
 Units: SI (m, Pa·s, N, rad/s), except angles in degrees and --speed in rpm.
-The load acts on the journal along −y (downwards); θ is measured from +x towards +y.
+θ is measured from +x (horizontal) towards +y (up); the load acts on the journal in the direction
+--load-angle (default 270°: downwards). Grooves at 0,180 sit on the horizontal split line, clear
+of a downward load; a groove within ±60° of the load line is warned about.
+--cavitation reynolds gives the Swift–Stieber film rupture of the Raimondi–Boyd charts and bearing
+databooks; gumbel (the default) is the paper's half-Sommerfeld film.
 
 examples:
   rotorjax bearing
@@ -68,7 +74,8 @@ def configure(parser) -> None:
     g.add_argument(
         "--grooves",
         metavar="A,...",
-        help="axial groove angles in degrees, e.g. 90,270; '' for none (plain)",
+        help="axial groove angles in degrees, e.g. 0,180 (the horizontal split line); '' for "
+        "none (plain)",
     )
     g.add_argument(
         "--groove-width",
@@ -78,14 +85,40 @@ def configure(parser) -> None:
     )
     g.add_argument("--offset", metavar="XL", help="lobe offset x_L [m], |x_L| < c_b (offset)")
     g.add_argument(
+        "--cavitation",
+        choices=("gumbel", "reynolds"),
+        help="film rupture: gumbel (half-Sommerfeld, default) or reynolds (Swift–Stieber)",
+    )
+    g.add_argument(
         "--grid",
         metavar="NAxNT",
         help="n_axial x n_theta finite-difference intervals, e.g. 16x64 (not short)",
     )
     o = parser.add_argument_group("operating point (overrides the model file)")
-    o.add_argument("--load", metavar="W", help="static load on the journal [N], along −y")
+    o.add_argument("--load", metavar="W", help="static load on the journal [N]")
+    o.add_argument(
+        "--load-angle",
+        dest="load_angle",
+        metavar="DEG",
+        help="direction of the load on the journal [deg], θ from +x towards +y; default 270 (down)",
+    )
     o.add_argument("--speed", metavar="RPM", help="spin speed in rpm (rev/min)")
     o.add_argument("--omega", metavar="RAD_S", help="spin speed [rad/s] (instead of --speed)")
+    w = parser.add_argument_group("warning limits")
+    w.add_argument(
+        "--h-min-limit",
+        dest="h_min_limit",
+        metavar="M",
+        type=float,
+        help="warn below this minimum film [m] (default 10e-6)",
+    )
+    w.add_argument(
+        "--p-max-limit",
+        dest="p_max_limit",
+        metavar="PA",
+        type=float,
+        help="warn above this peak pressure [Pa] (default 5e6, white metal)",
+    )
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
 
 
@@ -116,7 +149,7 @@ def solve(spec, op):
     except ValueError as e:
         raise _model.ModelError(f"bearing: {str(e).splitlines()[0]}") from None
     try:
-        result = B.static_solution(bearing, op.load, op.omega)
+        result = B.static_solution(bearing, op.load_vector, op.omega)
     except (ValueError, eqx.EquinoxRuntimeError) as e:
         raise SolveFailed(f"no equilibrium for --load = {op.load:g} N: {failure(e)}") from None
     return bearing, result
@@ -129,16 +162,53 @@ def _pairs(m):
     return {"xx": float(a[0, 0]), "xy": float(a[0, 1]), "yx": float(a[1, 0]), "yy": float(a[1, 1])}
 
 
-def performance(spec, op, result) -> dict:
-    """The JSON document of `rotorjax bearing --json` (units in the key names)."""
+def _deg(angle):
+    return None if angle is None else math.degrees(float(angle))
+
+
+def performance(spec, op, result, bearing=None, *, h_min_limit=None, p_max_limit=None) -> dict:
+    """The JSON document of `rotorjax bearing --json` (units in the key names). The friction,
+    flow and load figures sit at the top level beside `warnings`, a list of `{code, message}`
+    (`rotorjax.bearing.sanity_warnings`; needs `bearing`)."""
     from .. import __version__
+    from ..bearing import _checks
 
     kbar, cbar = result.coefficients.normalised(op.load, op.omega, spec.clearance)
     p_max = None if result.p_max is None else float(result.p_max)
+    warnings = []
+    grooves = []
+    if bearing is not None:
+        kw = {} if p_max_limit is None else {"p_max_limit": p_max_limit}
+        warnings = [
+            {"code": code, "message": text}
+            for code, text in _checks.sanity_warnings(
+                bearing, result, h_min_limit=h_min_limit, **kw
+            )
+        ]
+        load_angle = math.radians(op.load_angle)
+        grooves = [
+            {
+                "theta_deg": math.degrees(g) % 360.0,
+                "from_load_line_deg": _checks.relative_to_load(g, load_angle),
+            }
+            for g in _checks.groove_angles(bearing)
+        ]
     return {
         "rotorjax_version": __version__,
         "bearing": spec.to_dict(),
         "operating": op.to_dict(),
+        "power_loss_W": float(result.power_loss),
+        "friction_torque_N_m": float(result.friction_torque),
+        "flow_inlet_m3_s": float(result.flow_inlet),
+        "flow_side_m3_s": float(result.flow_side),
+        "specific_load_Pa": float(result.specific_load),
+        "dimensionless": {
+            "friction_variable": float(result.friction_variable),
+            "flow_variable": float(result.flow_variable),
+            "side_flow_ratio": float(result.side_flow_ratio),
+        },
+        "grooves": grooves,
+        "warnings": warnings,
         "static": {
             "eccentricity_ratio": float(result.eccentricity_ratio),
             "attitude_angle_deg": math.degrees(float(result.attitude_angle)),
@@ -147,7 +217,9 @@ def performance(spec, op, result) -> dict:
             "sommerfeld": float(result.sommerfeld),
             "sommerfeld_o": float(result.sommerfeld_o),
             "h_min_m": float(result.h_min),
+            "h_min_angle_deg": _deg(result.h_min_angle),
             "p_max_Pa": p_max,
+            "p_max_angle_deg": _deg(result.p_max_angle),
             "residual": float(result.residual),
             "steps": int(result.steps),
         },
@@ -159,8 +231,12 @@ def performance(spec, op, result) -> dict:
         },
         "conventions": {
             "eccentricity_ratio": "|(x, y)|/c_b, c_b = clearance",
-            "attitude_angle": "from the load line (−y) to the eccentricity vector, "
+            "attitude_angle": "from the load line to the eccentricity vector, "
             "positive with rotation",
+            "angles": "theta from +x towards +y; the load acts along load_angle_deg",
+            "friction_variable": "(R/c_b)*f, f = friction force/W (Raimondi–Boyd)",
+            "flow_variable": "Q_inlet/(R*c_b*N*L), N in rev/s (Raimondi–Boyd)",
+            "side_flow_ratio": "Q_side/Q_inlet",
             "sommerfeld": "S = mu*N*L*D*(R/c_b)^2/W, N in rev/s; "
             "sommerfeld_o = S/2 (the paper's S_o)",
             "coefficients": "F = F0 − K·(dx, dy) − C·(dvx, dvy); "
@@ -169,15 +245,31 @@ def performance(spec, op, result) -> dict:
     }
 
 
+def _limit(args, name, flag):
+    value = getattr(args, name)
+    if value is not None and not (math.isfinite(value) and value > 0):
+        raise _model.ModelError(f"{flag} = {value!r} is invalid: must be a number > 0")
+    return value
+
+
 def run(args) -> int:
     spec, op = spec_from_args(args)
+    _limit(args, "h_min_limit", "--h-min-limit")
+    _limit(args, "p_max_limit", "--p-max-limit")
     with step("the bearing solve"):
         try:
-            _, result = solve(spec, op)
+            bearing, result = solve(spec, op)
         except SolveFailed as e:
             print(f"rotorjax bearing: error: {e}", file=sys.stderr)
             return 1
-        doc = performance(spec, op, result)
+        doc = performance(
+            spec,
+            op,
+            result,
+            bearing,
+            h_min_limit=args.h_min_limit,
+            p_max_limit=args.p_max_limit,
+        )
     if args.json:
         print(json.dumps(doc, indent=2))
     else:

@@ -57,16 +57,29 @@ def bearing_text(doc: dict) -> str:
         groove_width=b.get("groove_width_deg"),
         offset=b.get("offset_m"),
         grid=None if "grid" not in b else tuple(b["grid"]),
+        cavitation=b.get("cavitation"),
     )
+    load_dir = op["load_angle_deg"]
+    down = " (downwards)" if load_dir == 270.0 else ""
     lines = [
         f"Bearing: {_model.TYPE_NAMES[b['type']]}",
         f"  {spec.describe()}",
-        f"Operating point: W = {op['load_N'] / 1e3:.4g} kN (along −y), "
+        f"Operating point: W = {op['load_N'] / 1e3:.4g} kN along θ = {load_dir:g}°{down}, "
         f"{op['speed_rpm']:.5g} rpm (Ω = {op['omega_rad_s']:.5g} rad/s)",
-        "",
-        "Static performance",
     ]
+    if doc.get("grooves"):
+        where = ", ".join(
+            f"θ = {g['theta_deg']:.4g}° ({g['from_load_line_deg']:+.4g}° from the load line)"
+            for g in doc["grooves"]
+        )
+        lines.append(f"  grooves: {where}")
+    lines += ["", "Static performance"]
+
+    def angle(key):
+        return "" if s.get(key) is None else f"at θ = {s[key]:.1f}°"
+
     p_max = "—" if s["p_max_Pa"] is None else f"{s['p_max_Pa'] / 1e6:10.4f}"
+    d = doc["dimensionless"]
     rows = [
         ("eccentricity ratio ε", f"{s['eccentricity_ratio']:10.4f}", "", "referred to c_b"),
         ("attitude angle", f"{s['attitude_angle_deg']:10.2f}", "deg", "from the load line"),
@@ -74,11 +87,19 @@ def bearing_text(doc: dict) -> str:
         ("y", f"{s['y_m'] * 1e6:10.2f}", "µm", "vertical, up"),
         ("Sommerfeld S", f"{s['sommerfeld']:10.4f}", "", "μNLD(R/c_b)²/W, N in rev/s"),
         ("S_o", f"{s['sommerfeld_o']:10.4f}", "", "S/2, the paper's"),
-        ("h_min", f"{s['h_min_m'] * 1e6:10.2f}", "µm", "minimum film"),
-        ("p_max", p_max, "MPa", "peak film pressure"),
+        ("specific load", f"{doc['specific_load_Pa'] / 1e6:10.4f}", "MPa", "W/(L·D)"),
+        ("h_min", f"{s['h_min_m'] * 1e6:10.2f}", "µm", "minimum film " + angle("h_min_angle_deg")),
+        ("p_max", p_max, "MPa", "peak film pressure " + angle("p_max_angle_deg")),
+        ("power loss", f"{doc['power_loss_W'] / 1e3:10.4f}", "kW", "friction, = TΩ"),
+        ("friction torque", f"{doc['friction_torque_N_m']:10.4f}", "N·m", ""),
+        ("inlet flow", f"{doc['flow_inlet_m3_s'] * 6e4:10.4f}", "l/min", "into the film"),
+        ("side flow", f"{doc['flow_side_m3_s'] * 6e4:10.4f}", "l/min", "out of both ends"),
+        ("(R/c)f", f"{d['friction_variable']:10.4f}", "", "friction variable"),
+        ("Q/(R·c·N·L)", f"{d['flow_variable']:10.4f}", "", "flow variable"),
+        ("Q_s/Q", f"{d['side_flow_ratio']:10.4f}", "", "side-flow ratio"),
     ]
     for name, val, unit, note in rows:
-        lines.append(f"  {name:<22}{val}  {unit:<6}{note}")
+        lines.append(f"  {name:<22}{val}  {unit:<6}{note}".rstrip())
     lines += [
         "",
         f"Dynamic coefficients   {'SI':>14}  {'':<6}  {'normalised':>10}",
@@ -92,6 +113,9 @@ def bearing_text(doc: dict) -> str:
                 f"  {sym}_{ij:<19}{c[si][ij]:>14.5g}  {unit:<6}  {c[bar][ij]:>10.4f}  {norm}"
             )
     lines.append(f"  (F = F0 − K·Δx − C·Δẋ; solve residual |F + W|/|W| = {s['residual']:.1e})")
+    if doc.get("warnings"):
+        lines += ["", "Warnings"]
+        lines += [f"  [{w['code']}] {w['message']}" for w in doc["warnings"]]
     return "\n".join(lines)
 
 

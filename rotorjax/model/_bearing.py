@@ -5,7 +5,8 @@ where the value came from (a command-line flag such as `--radius`, or `model.tom
 the value as given, and the valid range. The CLI prints that line and exits with status 2.
 
 **Units.** SI throughout (m, Pa·s, N, rad/s), with two exceptions that keep a file and the flags
-that override it in the same units: angles (`pads`, `grooves`, `groove_width`) are in degrees, and
+that override it in the same units: angles (`pads`, `grooves`, `groove_width`, `load_angle`) are in
+degrees, and
 `speed` is in rpm (give `omega` [rad/s] instead where you prefer SI).
 
 **Schema** (every key optional; missing keys take the default bearing's value, see
@@ -24,9 +25,11 @@ grooves = [0, 180]              # axial groove angles [deg]         (plain; [] =
 groove_width = 20               # groove width [deg]                (plain)
 offset = 30e-6                  # lobe offset x_L [m], |x_L| < c_b  (offset; required there)
 grid = [16, 64]                 # (n_axial, n_theta) intervals      (all but short)
+cavitation = "gumbel"           # gumbel | reynolds (Swift–Stieber)  (all but short)
 
 [operating]
-load = 20e3                     # static load W [N] on the journal, acting along −y
+load = 20e3                     # static load W [N] on the journal
+load_angle = 270                # its direction [deg], θ from +x towards +y (270 = down)
 speed = 3000                    # [rpm]; or omega = 314.159 [rad/s]
 ```
 
@@ -66,14 +69,19 @@ OPERATING_KEYS = tuple(OPERATING)
 APPLIES = {k: tuple(d["applies_to"]) for k, d in BEARING.items() if "applies_to" in d}
 
 BEARING_CLASSES = {
-    "plain": ("PlainBearing", ("grooves", "groove_width", "grid")),
-    "partial": ("PartialArcBearing", ("pads", "grid")),
-    "lemon": ("LemonBoreBearing", ("preload", "pads", "grid")),
-    "offset": ("OffsetHalvesBearing", ("preload", "offset", "pads", "grid")),
+    "plain": ("PlainBearing", ("grooves", "groove_width", "grid", "cavitation")),
+    "partial": ("PartialArcBearing", ("pads", "grid", "cavitation")),
+    "lemon": ("LemonBoreBearing", ("preload", "pads", "grid", "cavitation")),
+    "offset": ("OffsetHalvesBearing", ("preload", "offset", "pads", "grid", "cavitation")),
     "short": ("ShortBearing", ()),
 }
 """Each bearing type: its class in `rotorjax.bearing` and its type-specific keys (the class's
 own constructor arguments, beside radius, length, clearance and viscosity)."""
+
+CAVITATION_NAMES = {
+    "gumbel": "Gümbel (half-Sommerfeld) cavitation",
+    "reynolds": "Reynolds (Swift–Stieber) cavitation",
+}
 
 ANGLE_KEYS = ("pads", "grooves", "groove_width")
 """Keys given in degrees in a file (and on the command line), in radians in the classes."""
@@ -115,6 +123,7 @@ class BearingSpec:
     groove_width: float | None = None
     offset: float | None = None
     grid: tuple[int, int] | None = None
+    cavitation: str | None = None
 
     def build(self):
         """The `rotorjax.bearing` object this spec describes (imports JAX)."""
@@ -129,6 +138,8 @@ class BearingSpec:
         )
         for key in keys:
             value = getattr(self, key)
+            if value is None and key == "cavitation":
+                continue  # the class default, Gümbel
             kw[key] = _radians(value) if key in ANGLE_KEYS else value
         return getattr(B, cls_name)(**kw)
 
@@ -156,6 +167,8 @@ class BearingSpec:
                 parts.append("no grooves (360° film)")
         if self.grid is not None:
             parts.append(f"grid {self.grid[0]}×{self.grid[1]}")
+        if self.cavitation is not None:
+            parts.append(CAVITATION_NAMES[self.cavitation])
         return ", ".join(parts)
 
     def to_dict(self) -> dict[str, Any]:
@@ -179,17 +192,27 @@ class BearingSpec:
             out["offset_m"] = self.offset
         if self.grid is not None:
             out["grid"] = list(self.grid)
+        if self.cavitation is not None:
+            out["cavitation"] = self.cavitation
         return out
 
 
 @dataclasses.dataclass(frozen=True)
 class OperatingPoint:
-    """A static load W [N] (along −y) at spin speed `omega` [rad/s]; `rpm` is the speed as
-    given in rpm (None when it was given as omega)."""
+    """A static load W [N] at spin speed `omega` [rad/s]; `rpm` is the speed as given in rpm (None
+    when it was given as omega); `load_angle` [deg] the direction the load acts on the journal, θ
+    from +x towards +y (270, the default, is downwards)."""
 
     load: float
     omega: float
     rpm: float | None = None
+    load_angle: float = 270.0
+
+    @property
+    def load_vector(self) -> tuple[float, float]:
+        """(W_x, W_y) [N], the load on the journal."""
+        a = math.radians(self.load_angle)
+        return (self.load * math.cos(a), self.load * math.sin(a))
 
     @property
     def speed_rpm(self) -> float:
@@ -197,7 +220,12 @@ class OperatingPoint:
         return self.omega / RPM if self.rpm is None else self.rpm
 
     def to_dict(self) -> dict[str, Any]:
-        return {"load_N": self.load, "omega_rad_s": self.omega, "speed_rpm": self.speed_rpm}
+        return {
+            "load_N": self.load,
+            "load_angle_deg": self.load_angle,
+            "omega_rad_s": self.omega,
+            "speed_rpm": self.speed_rpm,
+        }
 
 
 def default_bearing_spec() -> BearingSpec:
@@ -503,12 +531,27 @@ def resolve(*layers: Layer) -> tuple[BearingSpec, OperatingPoint]:
         fields["offset"] = off
     if btype in APPLIES["grid"]:
         fields["grid"] = _grid(*get("grid", default.grid))
+    if btype in APPLIES["cavitation"]:
+        raw, label = get("cavitation", "gumbel")
+        if raw not in CAVITATION_NAMES:
+            raise _bad(
+                label,
+                raw if not isinstance(raw, str) else repr(raw),
+                "must be one of " + ", ".join(CAVITATION_NAMES),
+            )
+        fields["cavitation"] = raw
 
     spec = BearingSpec(
         type=btype, radius=radius, length=length, clearance=clearance, viscosity=viscosity, **fields
     )
 
     load = _positive(*get("load", op_default.load), "N")
+    raw, label = get("load_angle", op_default.load_angle)
+    rule = "must be a finite angle [deg], θ from +x towards +y (270 = downwards)"
+    load_angle = _number(raw, label, rule)
+    if not math.isfinite(load_angle):
+        raise _bad(label, raw, rule)
+    load_angle %= 360.0
     omegas = []
     rpm = None
     if "speed" in speed_from:
@@ -525,4 +568,4 @@ def resolve(*layers: Layer) -> tuple[BearingSpec, OperatingPoint]:
             raise ModelError(
                 f"{l1} and {l2} disagree ({w1:.6g} vs {w2:.6g} rad/s): give one of them"
             )
-    return spec, OperatingPoint(load=load, omega=omega, rpm=rpm)
+    return spec, OperatingPoint(load=load, omega=omega, rpm=rpm, load_angle=load_angle)

@@ -51,6 +51,8 @@ def bearing_spec(bearing) -> BearingSpec:
             fields[key] = _exact_degrees(float(value))
         elif key == "grid":
             fields[key] = tuple(int(n) for n in value)
+        elif key == "cavitation":
+            fields[key] = str(value)
         else:
             fields[key] = float(value)
     return BearingSpec(

@@ -81,6 +81,14 @@ BEARING = {
         30e-6,
         applies=("offset",),
     ),
+    "cavitation": _key(
+        None,
+        "gumbel",
+        "film-rupture condition: gumbel (half-Sommerfeld, the paper's) | reynolds "
+        "(Swift–Stieber, as Raimondi–Boyd and bearing databooks)",
+        "reynolds",
+        applies=("plain", "partial", "lemon", "offset"),
+    ),
     "grid": _key(
         "intervals",
         list(DEFAULT_GRID),
@@ -91,7 +99,13 @@ BEARING = {
 }
 
 OPERATING = {
-    "load": _key("N", 20e3, "static load W on the journal, acting along −y, > 0", 20e3),
+    "load": _key("N", 20e3, "static load W on the journal, > 0 (along −y by default)", 20e3),
+    "load_angle": _key(
+        "deg",
+        270.0,
+        "the direction the load acts on the journal, θ from +x towards +y (270 = downwards)",
+        270.0,
+    ),
     "speed": _key("rpm", 3000.0, "spin speed, > 0 (or give omega)", 3000.0),
     "omega": _key("rad/s", None, "spin speed Ω, > 0 (instead of speed)", 314.159),
 }

@@ -325,6 +325,8 @@ def _jeffcott(data: dict, where: str):
             )
         except ValueError as e:
             raise ModelError(f"{label}: {str(e).splitlines()[0]}") from None
+        if spec.cavitation not in (None, "gumbel"):
+            system = system.replace(bearing=system.bearing.replace(cavitation=spec.cavitation))
         spec = dataclasses.replace(spec, viscosity=float(system.bearing.viscosity))
         if pedestal is not None:
             system = presets.jeffcott(
