@@ -1,0 +1,113 @@
+"""The bearing engineer's calculator in `rotorjax bearing`: performance keys, warnings, the load
+direction, the cavitation model, and the same through a model file."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import rotorjax as rj
+from rotorjax.cli import main
+
+B = rj.bearing
+COARSE = ["--grid", "8x32"]
+PLAIN = ["--type", "plain", "--radius", "0.05", "--length", "0.05", "--clearance", "75e-6"]
+
+
+def run_json(capsys, *argv):
+    assert main(["bearing", "--json", *argv]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def codes(doc):
+    return {w["code"] for w in doc["warnings"]}
+
+
+def test_json_performance_keys_match_the_library(capsys):
+    doc = run_json(capsys, *PLAIN, *COARSE, "--load", "5000", "--speed", "6000")
+    b = B.PlainBearing(radius=0.05, length=0.05, clearance=75e-6, viscosity=0.02, grid=(8, 32))
+    r = B.static_solution(b, 5000.0, 6000 * 2 * math.pi / 60)
+    for key, field in (
+        ("power_loss_W", "power_loss"),
+        ("flow_inlet_m3_s", "flow_inlet"),
+        ("flow_side_m3_s", "flow_side"),
+        ("specific_load_Pa", "specific_load"),
+        ("friction_torque_N_m", "friction_torque"),
+    ):
+        assert doc[key] == pytest.approx(float(getattr(r, field)), rel=1e-9), key
+    assert doc["specific_load_Pa"] == pytest.approx(5000 / (0.05 * 0.1))
+    assert doc["warnings"] == []
+    assert doc["static"]["h_min_angle_deg"] == pytest.approx(math.degrees(float(r.h_min_angle)))
+
+
+def test_overload_and_units_slip_are_warned(capsys):
+    """100 kN on a 100 mm plain bearing gives ε 0.93 and a 5 µm film; `--radius 50` (mm meant)
+    gives L/D and c_b/R far outside practice. Each is a warning, not silence."""
+    doc = run_json(capsys, *PLAIN, *COARSE, "--load", "1e5")
+    assert {"eccentricity", "h_min", "p_max"} <= codes(doc)
+    doc = run_json(capsys, *COARSE, "--radius", "50", "--clearance", "150e-6")
+    assert {"slenderness", "clearance_ratio"} <= codes(doc)
+    # The limits are settable: the 5 µm film passes a 1 µm limit, and a 1 GPa limit its p_max.
+    doc = run_json(
+        capsys, *PLAIN, *COARSE, "--load", "1e5", "--h-min-limit", "1e-6", "--p-max-limit", "1e9"
+    )
+    assert codes(doc) == {"eccentricity"}
+    assert main(["bearing", "--h-min-limit", "-1"]) == 2
+    assert "--h-min-limit = -1.0 is invalid: must be a number > 0" in capsys.readouterr().err
+
+
+def test_groove_in_the_load_zone(capsys):
+    """Grooves at 90° and 270° put one on a downward load line; 0° and 180° (the split line) do
+    not. The report gives each groove's angle from the load line."""
+    doc = run_json(capsys, *PLAIN, *COARSE, "--grooves", "90,270")
+    assert "groove_in_load_zone" in codes(doc)
+    rel = sorted(g["from_load_line_deg"] for g in doc["grooves"])
+    assert rel == pytest.approx([-180.0, 0.0])
+    doc = run_json(capsys, *PLAIN, *COARSE, "--grooves", "0,180")
+    assert "groove_in_load_zone" not in codes(doc)
+    # A sideways load (0°, along +x) moves the load zone onto the 0° groove.
+    doc = run_json(capsys, *PLAIN, *COARSE, "--grooves", "0,180", "--load-angle", "0")
+    assert "groove_in_load_zone" in codes(doc)
+
+
+def test_load_angle_rotates_the_solution(capsys):
+    """An ungrooved plain bearing is axisymmetric: a load along θ = 0 (+x) gives the equilibrium of
+    a downward load turned by +90°, with the same ε, attitude and power. To 1e-3, not round-off:
+    the discrete Gümbel film is not exactly rotation-invariant (the positive-part reconstruction
+    treats θ = 0 as the ends of the periodic grid; 3e-4 in ε at 8×32)."""
+    down = run_json(capsys, *PLAIN, *COARSE, "--grooves", "")
+    side = run_json(capsys, *PLAIN, *COARSE, "--grooves", "", "--load-angle", "0")
+    assert side["operating"]["load_angle_deg"] == 0.0
+    for key in ("eccentricity_ratio", "attitude_angle_deg"):
+        assert side["static"][key] == pytest.approx(down["static"][key], rel=1e-3)
+    assert side["power_loss_W"] == pytest.approx(down["power_loss_W"], rel=1e-3)
+    xd, yd = down["static"]["x_m"], down["static"]["y_m"]
+    xs, ys = side["static"]["x_m"], side["static"]["y_m"]
+    # Rotating (x, y) by +90° about the centre: (x, y) → (−y, x).
+    np.testing.assert_allclose([xs, ys], [-yd, xd], rtol=1e-3)
+
+
+def test_cavitation_flag_and_model_file(capsys, tmp_path):
+    gum = run_json(capsys, *PLAIN, *COARSE, "--grooves", "")
+    rey = run_json(capsys, *PLAIN, *COARSE, "--grooves", "", "--cavitation", "reynolds")
+    assert gum["bearing"]["cavitation"] == "gumbel" and rey["bearing"]["cavitation"] == "reynolds"
+    # Swift–Stieber carries more load per ε than Gümbel's p⁺ (Gümbel's S is 5–21% above
+    # Raimondi–Boyd's at L/D = 1), so its journal rides higher.
+    assert rey["static"]["eccentricity_ratio"] < gum["static"]["eccentricity_ratio"]
+    model = tmp_path / "b.toml"
+    model.write_text(
+        '[bearing]\ntype = "plain"\nradius = 0.05\nlength = 0.05\nclearance = 75e-6\n'
+        'grid = [8, 32]\ncavitation = "reynolds"\n[operating]\nload = 20e3\nload_angle = 270\n'
+    )
+    doc = run_json(capsys, str(model))
+    assert doc["static"]["eccentricity_ratio"] == pytest.approx(
+        rey["static"]["eccentricity_ratio"], rel=1e-9
+    )
+    model.write_text('[bearing]\ntype = "plain"\ncavitation = "jfo"\n')
+    assert main(["bearing", str(model)]) == 2
+    assert "cavitation = 'jfo' is invalid: must be one of gumbel, reynolds" in (
+        capsys.readouterr().err
+    )
+    assert main(["bearing", "--type", "short", "--cavitation", "reynolds"]) == 2
+    assert "does not apply to a short bearing" in capsys.readouterr().err
