@@ -22,3 +22,9 @@ from ._static import (
     coefficients as coefficients,
     static_solution as static_solution,
 )
+from ._thermal import (
+    ISO_VG as ISO_VG,
+    Lubricant as Lubricant,
+    ThermalResult as ThermalResult,
+    thermal_solution as thermal_solution,
+)

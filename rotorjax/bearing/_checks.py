@@ -56,7 +56,8 @@ def sanity_warnings(
     - `temperature_rise`: `delta_t` [K], when given, above `delta_t_limit` (default 30 K);
     - `slenderness`: L/D outside 0.1–2;
     - `clearance_ratio`: c_b/R outside 0.5‰–5‰ (often a units slip);
-    - `groove_in_load_zone`: a groove within ±60° of the load line.
+    - `groove_in_load_zone`: a groove within ±60° of the load line;
+    - `flow_balance`: side flow above the inlet flow (a film that reforms inside a pad).
     """
     out = []
     eps = float(result.eccentricity_ratio)
@@ -108,6 +109,16 @@ def sanity_warnings(
                 "clearance_ratio",
                 f"c_b/R = {ratio * 1e3:.3g}‰ is outside {lo * 1e3:g}‰–{hi * 1e3:g}‰ "
                 "(often a units slip: the clearance and radius are in metres)",
+            )
+        )
+    q_in, q_side = float(result.flow_inlet), float(result.flow_side)
+    if q_side > q_in:
+        out.append(
+            (
+                "flow_balance",
+                f"side flow {q_side * 6e4:.3g} l/min > inlet flow {q_in * 6e4:.3g} l/min: the film "
+                "reforms inside a pad, where neither cavitation model conserves mass; treat the "
+                "flows (and a temperature from them) as estimates",
             )
         )
     load = np.asarray(result.load, float)

@@ -14,6 +14,10 @@ On each pad, with U = ΩR the journal's surface speed, h the film, p the load-ca
   maximum film thickness (where Raimondi and Boyd start their film).
 - **Side flow**, the leakage out of both ends, 2∫ h³/(12μ)·(−∂p/∂z) R dθ at z = L/2.
 
+Where a pad's film ruptures and then reforms inside the pad, neither model conserves mass at the
+reformation line (that needs a JFO/Elrod film, not modelled), so the side flow of such a pad is
+not bounded by its inlet flow; `sanity_warnings` says so when the side flow exceeds the inlet.
+
 Integrals are trapezoidal on the grid nodes, and the end gradients one-sided of second order, so
 all three converge as O(Δ²) with the grid. With Gümbel's condition the flows come from the
 clipped field, which does not conserve mass at the rupture line; use `cavitation="reynolds"` for

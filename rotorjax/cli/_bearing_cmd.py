@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import sys
@@ -42,6 +43,7 @@ examples:
   rotorjax bearing --type plain --radius 0.05 --length 0.05 --clearance 75e-6 \\
       --load 5000 --speed 6000
   rotorjax bearing examples/bearing_lemon.toml --preload 0.3 --json
+  rotorjax bearing --cavitation reynolds --oil VG32 --supply-temp 45
 """
 
 
@@ -104,6 +106,24 @@ def configure(parser) -> None:
     )
     o.add_argument("--speed", metavar="RPM", help="spin speed in rpm (rev/min)")
     o.add_argument("--omega", metavar="RAD_S", help="spin speed [rad/s] (instead of --speed)")
+    t = parser.add_argument_group(
+        "thermal (the effective-temperature method; replaces --viscosity by the oil's at T_eff)"
+    )
+    t.add_argument("--oil", metavar="GRADE", help="ISO VG grade: VG22, VG32, VG46, VG68, …")
+    t.add_argument(
+        "--supply-temp",
+        dest="supply_temp",
+        metavar="DEG_C",
+        type=float,
+        help="oil supply temperature [°C] (default 40 with --oil)",
+    )
+    t.add_argument(
+        "--heat-fraction",
+        dest="heat_fraction",
+        metavar="K",
+        type=float,
+        help="fraction of the friction heat carried by the oil, in (0, 1] (default 1: adiabatic)",
+    )
     w = parser.add_argument_group("warning limits")
     w.add_argument(
         "--h-min-limit",
@@ -138,8 +158,10 @@ class SolveFailed(Exception):
     """The equilibrium solve did not converge (not an input-syntax error)."""
 
 
-def solve(spec, op):
-    """Build the bearing and solve its static equilibrium: `(bearing, StaticResult)`."""
+def solve(spec, op, thermal=None):
+    """Build the bearing and solve its static equilibrium: `(bearing, StaticResult)`; with
+    `thermal = (Lubricant, supply °C, heat fraction)`, at the effective temperature:
+    `(bearing at μ_eff, StaticResult, ThermalResult)`."""
     import equinox as eqx
 
     from .. import bearing as B
@@ -149,10 +171,42 @@ def solve(spec, op):
     except ValueError as e:
         raise _model.ModelError(f"bearing: {str(e).splitlines()[0]}") from None
     try:
-        result = B.static_solution(bearing, op.load_vector, op.omega)
+        if thermal is None:
+            return bearing, B.static_solution(bearing, op.load_vector, op.omega)
+        oil, t_in, kappa = thermal
+        th = B.thermal_solution(bearing, op.load_vector, op.omega, oil, t_in, heat_fraction=kappa)
     except (ValueError, eqx.EquinoxRuntimeError) as e:
         raise SolveFailed(f"no equilibrium for --load = {op.load:g} N: {failure(e)}") from None
-    return bearing, result
+    return bearing.replace(viscosity=th.viscosity_effective), th.static, th
+
+
+def _thermal_args(args, spec):
+    """(Lubricant, supply °C, heat fraction) from --oil/--supply-temp/--heat-fraction, or None."""
+    if args.oil is None:
+        for flag, name in (("--supply-temp", "supply_temp"), ("--heat-fraction", "heat_fraction")):
+            if getattr(args, name) is not None:
+                raise _model.ModelError(f"{flag} needs --oil (the lubricant's grade)")
+        return None
+    if args.viscosity is not None:
+        raise _model.ModelError(
+            "--viscosity and --oil both set the viscosity: give one (with --oil it is the oil's "
+            "at the effective temperature)"
+        )
+    from ..bearing import Lubricant
+
+    try:
+        oil = Lubricant.from_grade(args.oil)
+    except ValueError as e:
+        raise _model.ModelError(f"--oil: {e}") from None
+    t_in = 40.0 if args.supply_temp is None else args.supply_temp
+    if not (math.isfinite(t_in) and -30.0 <= t_in <= 150.0):
+        raise _model.ModelError(
+            f"--supply-temp = {t_in!r} is invalid: must be a temperature in [-30, 150] °C"
+        )
+    kappa = 1.0 if args.heat_fraction is None else args.heat_fraction
+    if not 0.0 < kappa <= 1.0:
+        raise _model.ModelError(f"--heat-fraction = {kappa!r} is invalid: must lie in (0, 1]")
+    return oil, t_in, kappa
 
 
 def _pairs(m):
@@ -166,7 +220,9 @@ def _deg(angle):
     return None if angle is None else math.degrees(float(angle))
 
 
-def performance(spec, op, result, bearing=None, *, h_min_limit=None, p_max_limit=None) -> dict:
+def performance(
+    spec, op, result, bearing=None, *, h_min_limit=None, p_max_limit=None, thermal=None
+) -> dict:
     """The JSON document of `rotorjax bearing --json` (units in the key names). The friction,
     flow and load figures sit at the top level beside `warnings`, a list of `{code, message}`
     (`rotorjax.bearing.sanity_warnings`; needs `bearing`)."""
@@ -182,7 +238,11 @@ def performance(spec, op, result, bearing=None, *, h_min_limit=None, p_max_limit
         warnings = [
             {"code": code, "message": text}
             for code, text in _checks.sanity_warnings(
-                bearing, result, h_min_limit=h_min_limit, **kw
+                bearing,
+                result,
+                h_min_limit=h_min_limit,
+                delta_t=None if thermal is None else float(thermal.temperature_rise),
+                **kw,
             )
         ]
         load_angle = math.radians(op.load_angle)
@@ -208,6 +268,16 @@ def performance(spec, op, result, bearing=None, *, h_min_limit=None, p_max_limit
             "side_flow_ratio": float(result.side_flow_ratio),
         },
         "grooves": grooves,
+        "thermal": None
+        if thermal is None
+        else {
+            "supply_temperature_C": float(thermal.temperature_supply),
+            "effective_temperature_C": float(thermal.temperature_effective),
+            "temperature_rise_K": float(thermal.temperature_rise),
+            "effective_viscosity_Pa_s": float(thermal.viscosity_effective),
+            "heat_carried_W": float(thermal.heat_carried),
+            "heat_conducted_W": float(thermal.heat_conducted),
+        },
         "warnings": warnings,
         "static": {
             "eccentricity_ratio": float(result.eccentricity_ratio),
@@ -256,12 +326,15 @@ def run(args) -> int:
     spec, op = spec_from_args(args)
     _limit(args, "h_min_limit", "--h-min-limit")
     _limit(args, "p_max_limit", "--p-max-limit")
+    thermal = _thermal_args(args, spec)
     with step("the bearing solve"):
         try:
-            bearing, result = solve(spec, op)
+            bearing, result, *th = solve(spec, op, thermal)
         except SolveFailed as e:
             print(f"rotorjax bearing: error: {e}", file=sys.stderr)
             return 1
+        if th:
+            spec = dataclasses.replace(spec, viscosity=float(bearing.viscosity))
         doc = performance(
             spec,
             op,
@@ -269,6 +342,7 @@ def run(args) -> int:
             bearing,
             h_min_limit=args.h_min_limit,
             p_max_limit=args.p_max_limit,
+            thermal=th[0] if th else None,
         )
     if args.json:
         print(json.dumps(doc, indent=2))

@@ -113,6 +113,17 @@ def bearing_text(doc: dict) -> str:
                 f"  {sym}_{ij:<19}{c[si][ij]:>14.5g}  {unit:<6}  {c[bar][ij]:>10.4f}  {norm}"
             )
     lines.append(f"  (F = F0 − K·Δx − C·Δẋ; solve residual |F + W|/|W| = {s['residual']:.1e})")
+    th = doc.get("thermal")
+    if th:
+        lines += [
+            "",
+            "Thermal (effective temperature, Raimondi–Boyd heat balance)",
+            f"  supply {th['supply_temperature_C']:.4g} °C, rise ΔT = "
+            f"{th['temperature_rise_K']:.4g} K, T_eff = {th['effective_temperature_C']:.4g} °C, "
+            f"μ_eff = {th['effective_viscosity_Pa_s']:.4g} Pa·s",
+            f"  heat carried by the oil {th['heat_carried_W'] / 1e3:.4g} kW, conducted "
+            f"{th['heat_conducted_W'] / 1e3:.4g} kW",
+        ]
     if doc.get("warnings"):
         lines += ["", "Warnings"]
         lines += [f"  [{w['code']}] {w['message']}" for w in doc["warnings"]]
