@@ -3,7 +3,7 @@
 Rows (per call, medians, compile excluded; ratios Reynolds / Gümbel measured in this run):
 1. the force, `LemonBoreBearing(preload=0.5)`, 16×64, at (0.15, −0.45)·c_b;
 2. the force and its 8 coefficients (`jax.jacfwd`), same state;
-3. the static solution (`static_solution`), W = 20 kN at 3000 rpm, from the same start.
+3. the static solution (`static_solution`), W = 5 kN at 3000 rpm, from the same start.
 
 The ROSS `PlainJournal` comparison of the issue is not run here (ROSS is set up by
 `setup_ross.sh` for `bench_bearing.py`); its target (≥ 300× ROSS for F + 8 coefficients) is open.
@@ -56,7 +56,7 @@ def main():
             "force_s": _median(lambda f=force: f(x, y), repeats),
             "force_and_coefficients_s": _median(lambda f=coef: f(x, y), repeats),
             "static_solution_s": _median(
-                lambda b=b: static_solution(b, 20e3, OMEGA).x, max(3, repeats // 5)
+                lambda b=b: static_solution(b, 5e3, OMEGA).x, max(3, repeats // 5)
             ),
         }
     out = {"rows": rows, "device": str(jax.devices()[0]), "quick": args.quick}

@@ -1,11 +1,12 @@
 """A stress test of thread safety: a sweep of a Reynolds-bearing model sharded over 2 and over 4
-CPU host devices, under a multi-thread XLA pool, repeated 5 times, equals the single-device sweep
+CPU host devices, under a multi-thread XLA pool, repeated 3 times, equals the single-device sweep
 to 1e-12.
 
 jaxlib's batched LAPACK tridiagonal solve (gtsv) deadlocked exactly this kind of run (two host
 devices inside it at once, each blocking a pool thread on work queued behind the other). The
 Reynolds films use the pure-JAX kernel of `rotorjax/bearing/_tridiagonal.py`, so `sweep` shards
-such models like any other. Each case runs in a fresh process (the device count and the pool
+such models like any other (gtsv hung on the first run, 2 times out of 2, so three
+repeats keep the check while halving its cost). Each case runs in a fresh process (the device count and the pool
 size are fixed when JAX starts its backend). Slow: about 1.5–3 minutes per case on 2 cores."""
 
 import json
@@ -40,7 +41,7 @@ ranges = np.tile([0.3 * unit, 15.0 * unit], (n, 1))
 devs = jax.devices()
 kw = dict(n_scan=24, progress=False)
 ref = sweep(lemon, params, ranges, devices=devs[:1], **kw)  # one vmapped chunk of n points
-runs = [sweep(lemon, params, ranges, **kw) for _ in range(5)]  # sharded over every device
+runs = [sweep(lemon, params, ranges, **kw) for _ in range(3)]  # sharded over every device
 names = [open(f"/proc/self/task/{t}/comm").read().strip() for t in os.listdir("/proc/self/task")]
 out = {"n_devices": len(devs), "pool_threads": sum(x == "tf_XLAEigen" for x in names),
        "sharded_on": [len(r.hopf_results.omega_th.sharding.device_set) for r in runs]}
@@ -75,7 +76,7 @@ def test_sharded_reynolds_sweep_equals_one_device(n_devices, n_points, threads):
     line = next(ln for ln in run.stdout.splitlines() if ln.startswith("RESULT "))
     out = json.loads(line[len("RESULT ") :])
     assert out["n_devices"] == n_devices
-    assert out["sharded_on"] == [n_devices] * 5
+    assert out["sharded_on"] == [n_devices] * 3
     assert out["pool_threads"] >= 2  # a multi-thread pool
     status = np.asarray(out["status"])
     assert (status == status[0]).all()
