@@ -111,3 +111,17 @@ def test_cavitation_flag_and_model_file(capsys, tmp_path):
     )
     assert main(["bearing", "--type", "short", "--cavitation", "reynolds"]) == 2
     assert "does not apply to a short bearing" in capsys.readouterr().err
+
+
+def test_pad_positions_relative_to_the_load_line(capsys):
+    """The default lemon bore's lobes (10–170°, 190–350°) under a downward load: the upper one
+    starts 100° past the load line, the lower one 80° before it; the split-line grooves sit ±90°
+    from it."""
+    doc = run_json(capsys, *COARSE)
+    pads = {(p["start_deg"], p["end_deg"]): p for p in doc["pads"]}
+    assert pads[(10.0, 170.0)]["start_from_load_line_deg"] == pytest.approx(100.0)
+    assert pads[(190.0, 350.0)]["start_from_load_line_deg"] == pytest.approx(-80.0)
+    assert sorted(g["from_load_line_deg"] for g in doc["grooves"]) == pytest.approx([-90.0, 90.0])
+    assert "groove_in_load_zone" not in codes(doc)
+    assert main(["bearing", *COARSE]) == 0
+    assert "starts +100° from the load line, 160° long" in capsys.readouterr().out

@@ -233,6 +233,7 @@ def performance(
     p_max = None if result.p_max is None else float(result.p_max)
     warnings = []
     grooves = []
+    pads = []
     if bearing is not None:
         kw = {} if p_max_limit is None else {"p_max_limit": p_max_limit}
         warnings = [
@@ -253,6 +254,15 @@ def performance(
             }
             for g in _checks.groove_angles(bearing)
         ]
+        pads = [
+            {
+                "start_deg": a,
+                "end_deg": b,
+                "start_from_load_line_deg": _checks.relative_to_load(math.radians(a), load_angle),
+                "arc_deg": b - a,
+            }
+            for a, b in (spec.pads or ())
+        ]
     return {
         "rotorjax_version": __version__,
         "bearing": spec.to_dict(),
@@ -268,6 +278,7 @@ def performance(
             "side_flow_ratio": float(result.side_flow_ratio),
         },
         "grooves": grooves,
+        "pads": pads,
         "thermal": None
         if thermal is None
         else {

@@ -73,6 +73,13 @@ def bearing_text(doc: dict) -> str:
             for g in doc["grooves"]
         )
         lines.append(f"  grooves: {where}")
+    if doc.get("pads"):
+        where = ", ".join(
+            f"{p['start_deg']:.4g}–{p['end_deg']:.4g}° (starts {p['start_from_load_line_deg']:+.4g}° "
+            f"from the load line, {p['arc_deg']:.4g}° long)"
+            for p in doc["pads"]
+        )
+        lines.append(f"  pads: {where}")
     lines += ["", "Static performance"]
 
     def angle(key):
