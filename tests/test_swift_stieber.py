@@ -254,3 +254,22 @@ def test_static_performance_fields():
     gap = np.angle(np.exp(1j * (th[k] - float(s.h_min_angle))))
     assert abs(gap) <= dth
     assert float(s.p_max) == pytest.approx(float(np.max(field.p)))
+
+
+@pytest.mark.slow
+def test_hopf_runs_on_the_reynolds_model():
+    """The whole chain takes a Reynolds-cavitation system unchanged: `hopf` finds Ω_th where the
+    least-damped mode's growth rate changes sign (stable 1% below, unstable 1% above), with a
+    whirl ratio below ½. The Swift–Stieber film moves Ω_th against Gümbel's (measured at Γ = 0.5,
+    K̄ = 1, 8×32: 777 against 675 rad/s)."""
+    from rotorjax.analysis import hopf, linear_stability
+    from rotorjax.presets import jeffcott_from_groups
+
+    base = jeffcott_from_groups(gamma=0.5, stiffness_bar=1.0, grid=(8, 32))
+    system = base.replace(bearing=base.bearing.replace(cavitation="reynolds"))
+    h = hopf(system, (20.0, 20000.0), n_scan=24)
+    w = float(h.omega_th)
+    assert 0.2 < float(h.whirl_ratio) < 0.5
+    below = linear_stability(system, 0.99 * w).modes
+    above = linear_stability(system, 1.01 * w).modes
+    assert bool(below.stable) and not bool(above.stable)
