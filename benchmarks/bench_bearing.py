@@ -310,8 +310,19 @@ def bench_vs_ross31(repeats, ross_repeats):
         nz=40,
         repeats=ross_repeats,
     )
+    # Like for like: the same bearing with the Swift–Stieber condition (cavitation="reynolds").
+    b_rey = PlainBearing(
+        **GEOM,
+        grooves=(0.0, np.pi),
+        groove_width=np.deg2rad(20.0),
+        grid=(40, 120),
+        cavitation="reynolds",
+    )
+    rj_rey, retime_rey = bench_rotorjax_fkc(b_rey, repeats)
+    res["rotorjax_reynolds"] = dict(api="the same, cavitation='reynolds'", **rj_rey)
     ross, err = run_peer("ross31", "plainjournal", params)
     retime()
+    retime_rey()
     if ross is None:
         res["skipped"] = err
         return res
@@ -320,6 +331,11 @@ def bench_vs_ross31(repeats, ross_repeats):
     res["speedup"] = ross["force_and_coefficients_median_s"] / rj["force_and_coefficients_s"]
     res["target"] = 1000.0
     res["agreement"] = compare(rj, ross)
+    res["speedup_reynolds"] = (
+        ross["force_and_coefficients_median_s"] / rj_rey["force_and_coefficients_s"]
+    )
+    res["target_reynolds"] = 300.0
+    res["agreement_reynolds"] = compare(rj_rey, ross)
     return res
 
 
