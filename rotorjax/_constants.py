@@ -11,6 +11,9 @@ STEEL_DENSITY = 7810.0
 DEFAULT_GRID = (16, 64)
 """The default finite-difference grid of a Reynolds bearing: (n_axial, n_theta per pad)."""
 
+CAVITATION_MODELS = ("gumbel", "reynolds")
+"""The film-rupture conditions of the finite-difference bearings (see `rotorjax.bearing`)."""
+
 LEMON_DEFAULT_PADS_DEG = ((10.0, 170.0), (190.0, 350.0))
 """Default lemon-bore (and offset-halves) pads [deg]: two 160° lobes with 20° grooves centred on
 the horizontal split line."""

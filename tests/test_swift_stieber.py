@@ -265,8 +265,7 @@ def test_hopf_runs_on_the_reynolds_model():
     from rotorjax.analysis import hopf, linear_stability
     from rotorjax.presets import jeffcott_from_groups
 
-    base = jeffcott_from_groups(gamma=0.5, stiffness_bar=1.0, grid=(8, 32))
-    system = base.replace(bearing=base.bearing.replace(cavitation="reynolds"))
+    system = jeffcott_from_groups(gamma=0.5, stiffness_bar=1.0, grid=(8, 32), cavitation="reynolds")
     h = hopf(system, (20.0, 20000.0), n_scan=24)
     w = float(h.omega_th)
     assert 0.2 < float(h.whirl_ratio) < 0.5

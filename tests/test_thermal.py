@@ -99,3 +99,10 @@ def test_cli_thermal(capsys):
     assert "--viscosity and --oil both set the viscosity" in capsys.readouterr().err
     assert main(["bearing", *argv, "--supply-temp", "45"]) == 2
     assert "--supply-temp needs --oil" in capsys.readouterr().err
+    # The values are the library's to check; the CLI reports them as bad input (exit 2).
+    assert main(["bearing", *argv, "--oil", "VG32", "--heat-fraction", "1.5"]) == 2
+    assert "heat_fraction = 1.5 is invalid: must lie in (0, 1]" in capsys.readouterr().err
+    assert main(["bearing", *argv, "--oil", "VG32", "--supply-temp", "400"]) == 2
+    assert "supply_temperature = 400.0 is invalid: must be a temperature in [-30, 150]" in (
+        capsys.readouterr().err
+    )

@@ -29,11 +29,6 @@ LOADED_ARC_DEG = 60.0
 carries most of its load."""
 
 
-def groove_angles(bearing) -> list[float]:
-    """Angles [rad] of the bearing's supply grooves (`AbstractBearing.groove_angles`)."""
-    return list(bearing.groove_angles())
-
-
 def relative_to_load(angle, load_angle) -> float:
     """An angle [rad] measured from the load line, in [−180°, 180°) [deg], positive towards +θ."""
     return (math.degrees(angle - load_angle) + 180.0) % 360.0 - 180.0
@@ -44,15 +39,15 @@ def sanity_warnings(
     result,
     *,
     h_min_limit: float | None = None,
-    p_max_limit: float = P_MAX_LIMIT,
+    p_max_limit: float | None = None,
     delta_t: float | None = None,
     delta_t_limit: float = DELTA_T_LIMIT,
 ) -> list[tuple[str, str]]:
     """`[(code, message), …]` for a `StaticResult` of `bearing`, one per check that fails:
 
     - `eccentricity`: ε > 0.9;
-    - `h_min`: h_min below `h_min_limit` [m] (default 10 µm);
-    - `p_max`: p_max above `p_max_limit` [Pa] (default 5 MPa, white metal);
+    - `h_min`: h_min below `h_min_limit` [m] (None: `H_MIN_LIMIT`, 10 µm);
+    - `p_max`: p_max above `p_max_limit` [Pa] (None: `P_MAX_LIMIT`, 5 MPa, white metal);
     - `temperature_rise`: `delta_t` [K], when given, above `delta_t_limit` (default 30 K);
     - `slenderness`: L/D outside 0.1–2;
     - `clearance_ratio`: c_b/R outside 0.5‰–5‰ (often a units slip);
@@ -77,6 +72,7 @@ def sanity_warnings(
                 f"minimum film {h_min * 1e6:.3g} µm < the limit {limit * 1e6:.3g} µm",
             )
         )
+    p_max_limit = P_MAX_LIMIT if p_max_limit is None else float(p_max_limit)
     if result.p_max is not None and float(result.p_max) > p_max_limit:
         out.append(
             (
@@ -123,7 +119,7 @@ def sanity_warnings(
         )
     load = np.asarray(result.load, float)
     load_angle = math.atan2(load[1], load[0])
-    for g in groove_angles(bearing):
+    for g in bearing.groove_angles():
         rel = relative_to_load(g, load_angle)
         if abs(rel) < LOADED_ARC_DEG:
             out.append(

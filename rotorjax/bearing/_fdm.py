@@ -12,7 +12,11 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from .. import _validation as v
-from .._constants import DEFAULT_GRID as _DEFAULT_GRID, LEMON_DEFAULT_PADS_DEG
+from .._constants import (
+    CAVITATION_MODELS as _CAVITATION_MODELS,
+    DEFAULT_GRID as _DEFAULT_GRID,
+    LEMON_DEFAULT_PADS_DEG,
+)
 from ._base import AbstractBearing, Scalar, check_inside
 from ._cavitation import positive_part_integral
 from ._reynolds import solve_reference, solve_separable
@@ -21,7 +25,7 @@ from ._swift_stieber import solve_swift_stieber
 DEFAULT_GRID = _DEFAULT_GRID
 TWO_PI = 2.0 * np.pi
 
-CAVITATION_MODELS = ("gumbel", "reynolds")
+CAVITATION_MODELS = _CAVITATION_MODELS
 """The film-rupture conditions of the finite-difference bearings (`cavitation=`):
 
 - `"gumbel"` (default; the paper's, used by the Hopf analysis): the half-Sommerfeld condition. The
@@ -113,14 +117,20 @@ def _validate_pads(name, pads):
         )
     if np.sum(width) > TWO_PI + 1e-12:
         raise ValueError(f"{name} = {a.tolist()!r} is invalid: the arcs add up to more than 2π")
-    starts = np.mod(a[:, 0], TWO_PI)
-    order = np.argsort(starts)
-    s, w = starts[order], width[order]
-    ends = s + w
-    nxt = np.append(s[1:], s[0] + TWO_PI)
+    ends, nxt = _gaps(a)
     if np.any(ends > nxt + 1e-12):
         raise ValueError(f"{name} = {a.tolist()!r} is invalid: pads overlap")
     return tuple((float(lo), float(hi)) for lo, hi in a)
+
+
+def _gaps(arcs):
+    """The gaps between pad arcs `(pads, 2)` [rad], in order round the bore from the first start
+    (mod 2π): `(ends, next_starts)`, each gap from a pad's end to the next pad's start."""
+    starts = np.mod(arcs[:, 0], TWO_PI)
+    order = np.argsort(starts)
+    s = starts[order]
+    ends = s + (arcs[:, 1] - arcs[:, 0])[order]
+    return ends, np.append(s[1:], s[0] + TWO_PI)
 
 
 def _validate_grid(grid):
@@ -184,15 +194,10 @@ class AbstractReynoldsBearing(AbstractBearing):
     def groove_angles(self):
         """See `AbstractBearing.groove_angles`: the mid-angles of the gaps between the pad arcs
         (a plain bearing's `grooves`)."""
-        arcs = np.asarray(self.pad_arcs(), float)
-        arcs = arcs[np.argsort(np.mod(arcs[:, 0], TWO_PI))]
-        out = []
-        for k in range(len(arcs)):
-            end = arcs[k, 1]
-            nxt = arcs[(k + 1) % len(arcs), 0] + (TWO_PI if k == len(arcs) - 1 else 0.0)
-            if nxt - end > 1e-9:
-                out.append(float(np.mod(0.5 * (end + nxt), TWO_PI)))
-        return tuple(out)
+        ends, nxt = _gaps(np.asarray(self.pad_arcs(), float))
+        return tuple(
+            float(np.mod(0.5 * (a + b), TWO_PI)) for a, b in zip(ends, nxt) if b - a > 1e-9
+        )
 
     def _pad_tables(self):
         """Per pad (numpy constants, from the static arcs): θ at the nodes `(pads, n_theta + 1)`,
@@ -230,8 +235,10 @@ class AbstractReynoldsBearing(AbstractBearing):
             if periodic:
                 h3, rhs = h3[:-1], rhs[:-1]
             if self.cavitation == "reynolds":
-                # The full-Sommerfeld field picks the first guess of the ruptured nodes.
-                guess = solve(h3, h3h, rhs, dth, k2, n_axial, periodic=periodic, half=True)
+                # The full-Sommerfeld field picks the first guess of the ruptured nodes (no
+                # derivatives: the guess only chooses where the iteration starts).
+                g3, g3h, grhs = jax.lax.stop_gradient((h3, h3h, rhs))
+                guess = solve(g3, g3h, grhs, dth, k2, n_axial, periodic=periodic, half=True)
                 p = solve_swift_stieber(
                     h3, h3h, rhs, dth, k2, n_axial, periodic=periodic, half=half, guess=guess
                 )

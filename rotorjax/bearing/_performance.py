@@ -29,11 +29,6 @@ from __future__ import annotations
 import jax.numpy as jnp
 
 
-def _trapezoid(f, dx, axis=-1):
-    f = jnp.moveaxis(f, axis, -1)
-    return dx * (jnp.sum(f, axis=-1) - 0.5 * (f[..., 0] + f[..., -1]))
-
-
 def film_performance(bearing, x, y, omega, field):
     """`(friction_force [N], inlet_flow [m³/s], side_flow [m³/s])` of an
     `AbstractReynoldsBearing` with the journal at (x, y) [m] and the pressure `field`
@@ -46,22 +41,22 @@ def film_performance(bearing, x, y, omega, field):
     theta = jnp.asarray(field.theta)
     h = field.film
     dh = c * (exl * jnp.sin(theta) - eyl * jnp.cos(theta))
-    p = jnp.maximum(field.p, 0.0)  # (pads, axial nodes, θ nodes)
+    p = field.cavitated  # the load-carrying pressure, (pads, axial nodes, θ nodes)
     n_axial = p.shape[1] - 1
     dxbar = 2.0 / n_axial
     dz = 0.5 * length * dxbar
     dth = theta[:, 1] - theta[:, 0]  # (pads,)
-    p_z = _trapezoid(p, dz, axis=1)  # ∫ p dz, (pads, θ nodes)
+    p_z = jnp.trapezoid(p, dx=dz, axis=1)  # ∫ p dz, (pads, θ nodes)
 
-    couette = mu * u * r * length * _trapezoid(1.0 / h, dth[:, None])
-    poiseuille = -0.5 * _trapezoid(p_z * dh, dth[:, None])
+    couette = mu * u * r * length * jnp.trapezoid(1.0 / h, dx=dth[:, None])
+    poiseuille = -0.5 * jnp.trapezoid(p_z * dh, dx=dth[:, None])
     friction = jnp.sum(couette + poiseuille)
 
     # ∂p/∂θ and h at the inlet line of each pad, averaged over z.
     if bearing.periodic:
+        pz = p_z[0, :-1]  # the open circle of nodes
         j = jnp.argmax(h[0, :-1])
-        pz = p_z[0, :-1]
-        dpz = (jnp.roll(pz, -1) - jnp.roll(pz, 1))[j] / (2.0 * dth[0])
+        dpz = (pz[(j + 1) % pz.shape[0]] - pz[j - 1]) / (2.0 * dth[0])
         h_in, dpz_in = h[0, j][None], dpz[None]
     else:
         h_in = h[:, 0]
@@ -71,5 +66,5 @@ def film_performance(bearing, x, y, omega, field):
     # −∂p/∂z at z = L/2 (p = 0 there), second-order one-sided.
     dp_end = (4.0 * p[:, -2, :] - p[:, -3, :]) / (2.0 * dxbar) * (2.0 / length)
     leak = h**3 / (12.0 * mu) * dp_end * r
-    side = 2.0 * jnp.sum(_trapezoid(leak, dth[:, None]))
+    side = 2.0 * jnp.sum(jnp.trapezoid(leak, dx=dth[:, None]))
     return friction, inlet, side

@@ -81,6 +81,21 @@ def _theta_coefficients(h3_half, dtheta, periodic):
     return left * inv, right * inv, -(left + right) * inv
 
 
+def unknown_nodes(h3_node, rhs, periodic):
+    """H³ and the right-hand side on the unknown θ nodes: all of them on the periodic film, the
+    interior ones between Dirichlet pad edges."""
+    return (h3_node, rhs) if periodic else (h3_node[1:-1], rhs[1:-1])
+
+
+def with_edges(p, periodic):
+    """A field on the unknown θ nodes `(lines, unknowns)` extended to every node: the periodic
+    film closes the circle by repeating its first column, an open pad gets p = 0 at both edges."""
+    if periodic:
+        return jnp.concatenate([p, p[:, :1]], axis=1)
+    zero = jnp.zeros((p.shape[0], 1), p.dtype)
+    return jnp.concatenate([zero, p, zero], axis=1)
+
+
 def solve_separable(
     h3_node, h3_half, rhs, dtheta, k2, n_axial, *, periodic, half=False, kernel="thomas"
 ):
@@ -105,10 +120,7 @@ def solve_separable(
     lam = jnp.asarray(lam, h3_node.dtype)
     c = jnp.asarray(c, h3_node.dtype)
     sub, sup, diag = _theta_coefficients(h3_half, dtheta, periodic)
-    if periodic:
-        h3u, r = h3_node, rhs
-    else:
-        h3u, r = h3_node[1:-1], rhs[1:-1]
+    h3u, r = unknown_nodes(h3_node, rhs, periodic)
     # One system per odd axial mode: the off-diagonals are the same for all of them.
     d = diag[None, :] + k2 * lam[:, None] * h3u[None, :]
     b = c[:, None] * r[None, :]
@@ -118,21 +130,14 @@ def solve_separable(
     modes = (cyclic_solve if periodic else open_solve)(sub[None, :], d, sup[None, :], b)
     if half:
         S = S[:, : n_axial // 2]
-    p = S.T @ modes  # (lines, unknowns)
-    if periodic:
-        return jnp.concatenate([p, p[:, :1]], axis=1)
-    zero = jnp.zeros((p.shape[0], 1), p.dtype)
-    return jnp.concatenate([zero, p, zero], axis=1)
+    return with_edges(S.T @ modes, periodic)  # (lines, unknowns) → (lines, nodes)
 
 
 def solve_reference(h3_node, h3_half, rhs, dtheta, k2, n_axial, *, periodic, half=False):
     """The same discrete problem as `solve_separable`, assembled as one dense 2-D operator and solved
     with lineax (LU). Same arguments and return."""
     sub, sup, diag = _theta_coefficients(h3_half, dtheta, periodic)
-    if periodic:
-        h3u, r = h3_node, rhs
-    else:
-        h3u, r = h3_node[1:-1], rhs[1:-1]
+    h3u, r = unknown_nodes(h3_node, rhs, periodic)
     m = h3u.shape[0]
     T = jnp.diag(diag) + jnp.diag(sup[:-1], 1) + jnp.diag(sub[1:], -1)
     if periodic:
@@ -145,10 +150,7 @@ def solve_reference(h3_node, h3_half, rhs, dtheta, k2, n_axial, *, periodic, hal
     p = sol.reshape(nx, m)
     if half:
         p = p[: n_axial // 2]
-    if periodic:
-        return jnp.concatenate([p, p[:, :1]], axis=1)
-    zero = jnp.zeros((p.shape[0], 1), p.dtype)
-    return jnp.concatenate([zero, p, zero], axis=1)
+    return with_edges(p, periodic)
 
 
 def solve_circumferential(h3_half, rhs, dtheta, *, periodic=False):

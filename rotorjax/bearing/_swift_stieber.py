@@ -35,12 +35,13 @@ from __future__ import annotations
 
 import functools
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import lineax as lx
 import numpy as np
 
-from ._reynolds import _theta_coefficients
+from ._reynolds import _theta_coefficients, unknown_nodes, with_edges
 
 
 @functools.cache
@@ -61,15 +62,17 @@ def half_axial_second_difference(n_axial: int):
     return D / (2.0 / n) ** 2
 
 
-class _Blocks:
+class _Blocks(eqx.Module):
     """The masked operator in block form, θ node j = 0 … m − 1 on the leading axis:
     `diag` (m, n, n) the diagonal blocks, `lower`/`upper` (m, n) the diagonals of the blocks
     (j, j − 1) and (j, j + 1), and for the periodic film the diagonals `corner_top` of block
     (0, m − 1) and `corner_bottom` of block (m − 1, 0) (None when open)."""
 
-    def __init__(self, diag, lower, upper, corner_top, corner_bottom):
-        self.diag, self.lower, self.upper = diag, lower, upper
-        self.corner_top, self.corner_bottom = corner_top, corner_bottom
+    diag: jax.Array
+    lower: jax.Array
+    upper: jax.Array
+    corner_top: jax.Array | None
+    corner_bottom: jax.Array | None
 
     def matvec(self, x):
         y = jnp.einsum("jab,jb->ja", self.diag, x)
@@ -183,13 +186,6 @@ def _block_solve(blocks, b):
     return jax.lax.custom_linear_solve(blocks.matvec, b, solve, transpose_solve=transpose_solve)
 
 
-jax.tree_util.register_pytree_node(
-    _Blocks,
-    lambda b: ((b.diag, b.lower, b.upper, b.corner_top, b.corner_bottom), None),
-    lambda _, c: _Blocks(*c),
-)
-
-
 def _dense(blocks):
     """The block operator as one dense matrix (θ-major ordering), for the reference kernel."""
     m, n = blocks.lower.shape
@@ -230,10 +226,7 @@ def solve_swift_stieber(
         raise ValueError(f"kernel = {kernel!r} is invalid: must be one of {sorted(_KERNELS)}")
     solve = _KERNELS[kernel]
     sub, sup, diag = _theta_coefficients(h3_half, dtheta, periodic)
-    if periodic:
-        h3u, r = h3_node, rhs
-    else:
-        h3u, r = h3_node[1:-1], rhs[1:-1]
+    h3u, r = unknown_nodes(h3_node, rhs, periodic)
     m = h3u.shape[0]
     d_half = jnp.asarray(half_axial_second_difference(n_axial), h3u.dtype)
     nx = d_half.shape[0]
@@ -246,6 +239,7 @@ def solve_swift_stieber(
         return _masked_blocks(*args, k2, d_half, cav, periodic)
 
     b0 = jax.lax.stop_gradient(b)
+    full_film = masked(jnp.zeros((m, nx), bool), True)  # A itself, for w = b − A p
     g = jax.lax.stop_gradient(guess)
     g = (g if periodic else g[:, 1:-1])[:, :m].T  # (m, nx)
 
@@ -259,8 +253,7 @@ def solve_swift_stieber(
         bm = jnp.where(cav, 0.0, b0)
         p = solve(blocks, bm)
         # w = b − A p on the ruptured nodes (the full-film rows have w = 0 by construction).
-        unmasked = masked(jnp.zeros_like(cav), True)
-        w = jnp.where(cav, b0 - unmasked.matvec(p), 0.0)
+        w = jnp.where(cav, b0 - full_film.matvec(p), 0.0)
         new = p <= w
         return new, jnp.any(new != cav), k + 1
 
@@ -272,7 +265,4 @@ def solve_swift_stieber(
     p = jnp.where(cav, 0.0, p).T  # (nx, m); > 0 on the full film
     if not half:
         p = jnp.concatenate([p, p[: (n_axial - 1) - nx][::-1]], axis=0)
-    if periodic:
-        return jnp.concatenate([p, p[:, :1]], axis=1)
-    zero = jnp.zeros((p.shape[0], 1), p.dtype)
-    return jnp.concatenate([zero, p, zero], axis=1)
+    return with_edges(p, periodic)

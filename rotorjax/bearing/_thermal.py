@@ -42,10 +42,18 @@ ISO_VG = {
 
 KELVIN = 273.15
 EXPANSION = 6.5e-4
+SUPPLY_RANGE = (-30.0, 150.0)
+"""Supply temperatures [°C] over which a mineral oil's Walther line is used."""
 
 
-def _loglog(nu):
-    return jnp.log10(jnp.log10(nu + 0.7))
+def _density(density_15, t):
+    """ρ [kg/m³] at `t` [°C] from ρ at 15 °C."""
+    return density_15 * (1 - EXPANSION * (t - 15.0))
+
+
+def _walther(nu):
+    """log₁₀ log₁₀(ν + 0.7), ν in mm²/s: the ordinate of the ASTM D341 line."""
+    return math.log10(math.log10(nu + 0.7))
 
 
 class Lubricant(eqx.Module):
@@ -78,12 +86,9 @@ class Lubricant(eqx.Module):
             )
 
         def nu(t, val):
-            if not dynamic:
-                return val
-            rho = density_15 * (1 - EXPANSION * (t - 15.0))
-            return val / rho * 1e6
+            return val / _density(density_15, t) * 1e6 if dynamic else val
 
-        y1, y2 = math.log10(math.log10(nu(t1, a) + 0.7)), math.log10(math.log10(nu(t2, b) + 0.7))
+        y1, y2 = _walther(nu(t1, a)), _walther(nu(t2, b))
         x1, x2 = math.log10(t1 + KELVIN), math.log10(t2 + KELVIN)
         bb = (y1 - y2) / (x2 - x1)
         return cls(y1 + bb * x1, bb, float(density_15), float(specific_heat))
@@ -99,7 +104,7 @@ class Lubricant(eqx.Module):
 
     def density(self, t):
         """ρ [kg/m³] at `t` [°C]."""
-        return self.density_15 * (1 - EXPANSION * (t - 15.0))
+        return _density(self.density_15, t)
 
     def kinematic_viscosity(self, t):
         """ν [mm²/s] at `t` [°C] (ASTM D341)."""
@@ -134,11 +139,17 @@ def thermal_solution(
     bearing, load, omega, lubricant: Lubricant, supply_temperature, *, heat_fraction=1.0
 ) -> ThermalResult:
     """The static solution at the effective temperature (module docstring): `bearing` with its
-    viscosity replaced by the lubricant's at T_eff. `supply_temperature` [°C]; `heat_fraction` κ
-    in (0, 1]. **Raises** `EquilibriumError` when the temperature iteration does not converge."""
+    viscosity replaced by the lubricant's at T_eff. `supply_temperature` [°C], in `SUPPLY_RANGE`;
+    `heat_fraction` κ in (0, 1]. **Raises** `EquilibriumError` when the temperature iteration does not converge."""
     from ._static import static_solution
 
     t_in = v.as_float("supply_temperature", supply_temperature)
+    t_in = v.check(
+        "supply_temperature",
+        t_in,
+        ~((t_in >= SUPPLY_RANGE[0]) & (t_in <= SUPPLY_RANGE[1])),
+        f"must be a temperature in [{SUPPLY_RANGE[0]:g}, {SUPPLY_RANGE[1]:g}] °C (mineral oil)",
+    )
     kappa = v.as_float("heat_fraction", heat_fraction)
     kappa = v.check("heat_fraction", kappa, ~((kappa > 0) & (kappa <= 1)), "must lie in (0, 1]")
 
@@ -146,10 +157,14 @@ def thermal_solution(
         b = bearing.replace(viscosity=lubricant.viscosity(t))
         return static_solution(b, load, omega)
 
+    def heat_per_kelvin(res, t):
+        """ρ c_p (Q − Q_s/2) [W/K]: what the oil carries away per kelvin of rise."""
+        return (
+            lubricant.density(t) * lubricant.specific_heat * (res.flow_inlet - 0.5 * res.flow_side)
+        )
+
     def rise(res, t):
-        rho_cp = lubricant.density(t) * lubricant.specific_heat
-        flow = res.flow_inlet - 0.5 * res.flow_side
-        return kappa * res.power_loss / (rho_cp * flow)
+        return kappa * res.power_loss / heat_per_kelvin(res, t)
 
     def fn(t, _):
         return t_in + 0.5 * rise(at(t), t)
@@ -167,12 +182,7 @@ def thermal_solution(
     )
     res = at(t_eff)
     dt = rise(res, t_eff)
-    carried = (
-        lubricant.density(t_eff)
-        * lubricant.specific_heat
-        * (res.flow_inlet - 0.5 * res.flow_side)
-        * dt
-    )
+    carried = heat_per_kelvin(res, t_eff) * dt
     return ThermalResult(
         static=res,
         temperature_effective=t_eff,

@@ -159,12 +159,14 @@ class SolveFailed(Exception):
 
 
 def solve(spec, op, thermal=None):
-    """Build the bearing and solve its static equilibrium: `(bearing, StaticResult)`; with
+    """Build the bearing and solve its static equilibrium: `(bearing, StaticResult, None)`; with
     `thermal = (Lubricant, supply °C, heat fraction)`, at the effective temperature:
-    `(bearing at μ_eff, StaticResult, ThermalResult)`."""
+    `(bearing at μ_eff, StaticResult, ThermalResult)`. A bad argument (the library's check) is a
+    `ModelError`; a solve that fails is `SolveFailed`."""
     import equinox as eqx
 
     from .. import bearing as B
+    from .._results import SolveError
 
     try:
         bearing = spec.build()
@@ -172,16 +174,19 @@ def solve(spec, op, thermal=None):
         raise _model.ModelError(f"bearing: {str(e).splitlines()[0]}") from None
     try:
         if thermal is None:
-            return bearing, B.static_solution(bearing, op.load_vector, op.omega)
+            return bearing, B.static_solution(bearing, op.load_vector, op.omega), None
         oil, t_in, kappa = thermal
         th = B.thermal_solution(bearing, op.load_vector, op.omega, oil, t_in, heat_fraction=kappa)
-    except (ValueError, eqx.EquinoxRuntimeError) as e:
+    except (SolveError, eqx.EquinoxRuntimeError) as e:
         raise SolveFailed(f"no equilibrium for --load = {op.load:g} N: {failure(e)}") from None
+    except ValueError as e:
+        raise _model.ModelError(str(e).splitlines()[0]) from None
     return bearing.replace(viscosity=th.viscosity_effective), th.static, th
 
 
-def _thermal_args(args, spec):
-    """(Lubricant, supply °C, heat fraction) from --oil/--supply-temp/--heat-fraction, or None."""
+def _thermal_args(args):
+    """(Lubricant, supply °C, heat fraction) from --oil/--supply-temp/--heat-fraction, or None;
+    the values themselves are checked by `thermal_solution`."""
     if args.oil is None:
         for flag, name in (("--supply-temp", "supply_temp"), ("--heat-fraction", "heat_fraction")):
             if getattr(args, name) is not None:
@@ -199,13 +204,7 @@ def _thermal_args(args, spec):
     except ValueError as e:
         raise _model.ModelError(f"--oil: {e}") from None
     t_in = 40.0 if args.supply_temp is None else args.supply_temp
-    if not (math.isfinite(t_in) and -30.0 <= t_in <= 150.0):
-        raise _model.ModelError(
-            f"--supply-temp = {t_in!r} is invalid: must be a temperature in [-30, 150] °C"
-        )
     kappa = 1.0 if args.heat_fraction is None else args.heat_fraction
-    if not 0.0 < kappa <= 1.0:
-        raise _model.ModelError(f"--heat-fraction = {kappa!r} is invalid: must lie in (0, 1]")
     return oil, t_in, kappa
 
 
@@ -235,15 +234,14 @@ def performance(
     grooves = []
     pads = []
     if bearing is not None:
-        kw = {} if p_max_limit is None else {"p_max_limit": p_max_limit}
         warnings = [
             {"code": code, "message": text}
             for code, text in _checks.sanity_warnings(
                 bearing,
                 result,
                 h_min_limit=h_min_limit,
+                p_max_limit=p_max_limit,
                 delta_t=None if thermal is None else float(thermal.temperature_rise),
-                **kw,
             )
         ]
         load_angle = math.radians(op.load_angle)
@@ -252,7 +250,7 @@ def performance(
                 "theta_deg": math.degrees(g) % 360.0,
                 "from_load_line_deg": _checks.relative_to_load(g, load_angle),
             }
-            for g in _checks.groove_angles(bearing)
+            for g in bearing.groove_angles()
         ]
         pads = [
             {
@@ -337,14 +335,14 @@ def run(args) -> int:
     spec, op = spec_from_args(args)
     _limit(args, "h_min_limit", "--h-min-limit")
     _limit(args, "p_max_limit", "--p-max-limit")
-    thermal = _thermal_args(args, spec)
+    thermal = _thermal_args(args)
     with step("the bearing solve"):
         try:
-            bearing, result, *th = solve(spec, op, thermal)
+            bearing, result, th = solve(spec, op, thermal)
         except SolveFailed as e:
             print(f"rotorjax bearing: error: {e}", file=sys.stderr)
             return 1
-        if th:
+        if th is not None:
             spec = dataclasses.replace(spec, viscosity=float(bearing.viscosity))
         doc = performance(
             spec,
@@ -353,7 +351,7 @@ def run(args) -> int:
             bearing,
             h_min_limit=args.h_min_limit,
             p_max_limit=args.p_max_limit,
-            thermal=th[0] if th else None,
+            thermal=th,
         )
     if args.json:
         print(json.dumps(doc, indent=2))

@@ -47,6 +47,7 @@ from pathlib import Path
 from typing import Any
 
 from .._constants import (
+    CAVITATION_MODELS,
     DEFAULT_GRID,
     LEMON_DEFAULT_PADS_DEG,
     LEMON_DEFAULT_PRELOAD,
@@ -78,7 +79,7 @@ BEARING_CLASSES = {
 """Each bearing type: its class in `rotorjax.bearing` and its type-specific keys (the class's
 own constructor arguments, beside radius, length, clearance and viscosity)."""
 
-CAVITATION_NAMES = {
+CAVITATION_NAMES = {  # how a report names each of CAVITATION_MODELS
     "gumbel": "Gümbel (half-Sommerfeld) cavitation",
     "reynolds": "Reynolds (Swift–Stieber) cavitation",
 }
@@ -533,11 +534,11 @@ def resolve(*layers: Layer) -> tuple[BearingSpec, OperatingPoint]:
         fields["grid"] = _grid(*get("grid", default.grid))
     if btype in APPLIES["cavitation"]:
         raw, label = get("cavitation", "gumbel")
-        if raw not in CAVITATION_NAMES:
+        if raw not in CAVITATION_MODELS:
             raise _bad(
                 label,
                 raw if not isinstance(raw, str) else repr(raw),
-                "must be one of " + ", ".join(CAVITATION_NAMES),
+                "must be one of " + ", ".join(CAVITATION_MODELS),
             )
         fields["cavitation"] = raw
 

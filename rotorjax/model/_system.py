@@ -321,12 +321,11 @@ def _jeffcott(data: dict, where: str):
                 slenderness=spec.length / (2.0 * spec.radius),
                 preload=spec.preload,
                 grid=spec.grid,
+                cavitation=spec.cavitation or "gumbel",
                 **kw,
             )
         except ValueError as e:
             raise ModelError(f"{label}: {str(e).splitlines()[0]}") from None
-        if spec.cavitation not in (None, "gumbel"):
-            system = system.replace(bearing=system.bearing.replace(cavitation=spec.cavitation))
         spec = dataclasses.replace(spec, viscosity=float(system.bearing.viscosity))
         if pedestal is not None:
             system = presets.jeffcott(

@@ -55,6 +55,7 @@ def jeffcott_from_groups(
     pedestal_ratios=None,
     grid=(16, 64),
     bearing_type=LemonBoreBearing,
+    cavitation="gumbel",
 ):
     """The Jeffcott rotor on lemon-bore bearings from the paper's groups.
 
@@ -64,6 +65,8 @@ def jeffcott_from_groups(
       c_b = `clearance_ratio`·R, L = 2R·`slenderness`, each journal `journal_fraction`·M.
     - `pedestal_ratios`: None (rigid) or a dict with the Table 3 ratios `mass_x`, `mass_y` (M_P/M),
       `stiffness_x`, `stiffness_y` (K_P/K_S), `zeta_x`, `zeta_y` (C_P/√(K_P M_P)).
+    - `cavitation`: the finite-difference bearings' film-rupture condition (`"gumbel"`, the
+      paper's, or `"reynolds"`; `rotorjax.bearing.CAVITATION_MODELS`).
     """
     c = clearance_ratio * radius
     length = 2.0 * radius * slenderness
@@ -71,9 +74,11 @@ def jeffcott_from_groups(
     ks = stiffness_bar * rotor_mass * dimensionless.G / c
     kwargs = dict(radius=radius, length=length, clearance=c, viscosity=mu)
     if bearing_type is LemonBoreBearing:
-        bearing = LemonBoreBearing(preload=preload, grid=grid, **kwargs)
+        bearing = LemonBoreBearing(preload=preload, grid=grid, cavitation=cavitation, **kwargs)
+    elif grid is None:
+        bearing = bearing_type(**kwargs)
     else:
-        bearing = bearing_type(**kwargs) if grid is None else bearing_type(grid=grid, **kwargs)
+        bearing = bearing_type(grid=grid, cavitation=cavitation, **kwargs)
     mj = journal_fraction * rotor_mass
     pedestal = None
     if pedestal_ratios is not None:
