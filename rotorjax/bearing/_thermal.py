@@ -41,6 +41,8 @@ ISO_VG = {
 """ISO VG grade: (ν at 40 °C, ν at 100 °C) [mm²/s], the latter typical of a VI ≈ 100 mineral oil."""
 
 KELVIN = 273.15
+MM2_PER_S = 1e-6
+"""m²/s per mm²/s (cSt): ASTM D341 works in mm²/s."""
 EXPANSION = 6.5e-4
 SUPPLY_RANGE = (-30.0, 150.0)
 """Supply temperatures [°C] over which a mineral oil's Walther line is used."""
@@ -86,7 +88,7 @@ class Lubricant(eqx.Module):
             )
 
         def nu(t, val):
-            return val / _density(density_15, t) * 1e6 if dynamic else val
+            return val / _density(density_15, t) / MM2_PER_S if dynamic else val
 
         y1, y2 = _walther(nu(t1, a)), _walther(nu(t2, b))
         x1, x2 = math.log10(t1 + KELVIN), math.log10(t2 + KELVIN)
@@ -113,7 +115,7 @@ class Lubricant(eqx.Module):
 
     def viscosity(self, t):
         """μ [Pa·s] at `t` [°C]."""
-        return self.kinematic_viscosity(t) * 1e-6 * self.density(t)
+        return self.kinematic_viscosity(t) * MM2_PER_S * self.density(t)
 
 
 class ThermalResult(eqx.Module):
