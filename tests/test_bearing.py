@@ -228,6 +228,35 @@ def test_cavitation_integral_second_derivative_1d():
     assert abs(clip_ratio - 1) > 0.5, clip_ratio  # the node-wise clip is wrong by a factor ~10
 
 
+def test_cavitation_integral_rule_equals_autodiff_of_the_formula():
+    """The positive-part integral's tangent rule (one weight per node) against forward- and
+    reverse-mode autodiff through the formula itself, to third order, on a film with wet, dry
+    and crossing cells; and with a traced θ step and weights (the rule's fallback path)."""
+    from rotorjax.bearing._cavitation import _integral
+
+    rng = np.random.default_rng(0)
+    th = np.linspace(0, 2 * np.pi, 41)
+    p0 = jnp.asarray(np.sin(th - 0.3)[None, :] + 0.1 * rng.normal(size=(3, 41)))
+    dth = jnp.asarray(th[1] - th[0])
+    ws = (jnp.cos(jnp.asarray(th)), jnp.sin(jnp.asarray(th)))
+    rule = lambda p: jnp.stack(positive_part_integral(p, dth, ws))
+    plain = lambda p: jnp.stack(_integral(p, dth, ws))
+    assert np.array_equal(rule(p0), plain(p0))
+    for d in (jax.jacfwd, jax.jacrev):
+        np.testing.assert_allclose(d(rule)(p0), d(plain)(p0), rtol=0, atol=1e-14)
+    v = jnp.asarray(rng.normal(size=p0.shape))
+    fr, fp = rule, plain
+    for _ in range(3):
+        fr = (lambda f: lambda p: jax.jvp(f, (p,), (v,))[1])(fr)
+        fp = (lambda f: lambda p: jax.jvp(f, (p,), (v,))[1])(fp)
+        ref = fp(p0)
+        np.testing.assert_allclose(fr(p0), ref, rtol=0, atol=1e-13 * np.abs(ref).max())
+    # tangents in the grid and the weights
+    g = lambda s: jnp.stack(positive_part_integral(p0, s * dth, (s * ws[0], ws[1])))
+    gp = lambda s: jnp.stack(_integral(p0, s * dth, (s * ws[0], ws[1])))
+    np.testing.assert_allclose(jax.jacfwd(g)(1.3), jax.jacfwd(gp)(1.3), rtol=0, atol=1e-14)
+
+
 DERIV_LD = 0.02
 
 

@@ -21,11 +21,19 @@ crossing located inside each cell.
   grid line) are classified with one strict predicate, `p > 0`, for both cells that share the node.
   The boundary term then lands in exactly one of the two cells, whichever way round-off falls, so
   derivatives are the same on both sides of the tie.
+- **The tangent is a custom JVP** in p: one weight per node, so a tangent is one contraction. The
+  reconstruction vanishes at the wetted part's moving ends, so the exact derivative has no
+  boundary term (module `_integral_p_jvp`); the tests check it against autodiff of the formula to
+  third order.
 """
 
 from __future__ import annotations
 
+import functools
+
+import jax
 import jax.numpy as jnp
+from jax.custom_derivatives import SymbolicZero
 
 
 def _cell_curvature(p):
@@ -35,16 +43,9 @@ def _cell_curvature(p):
     return 0.25 * (d2[..., :-1] + d2[..., 1:])
 
 
-def positive_part_integral(p, dtheta, weights):
-    """∫ p⁺(θ) w(θ) dθ along the last axis, on a uniform grid (see the module docstring).
-
-    **Arguments:**
-    - `p`: node pressures, shape `(..., n + 1)` with n ≥ 2, along θ.
-    - `dtheta`: the uniform θ step [rad], broadcastable to `p[..., 0]`.
-    - `weights`: node values of each weight, each broadcastable to `p`.
-
-    **Returns:** a tuple, one array of shape `p.shape[:-1]` per weight.
-    """
+def _cells(p):
+    """Per cell of the reconstruction: the node values (a, b), the curvature s and the wetted part
+    [u0, u1] of u ∈ [0, 1] (u0 = u1 = 0 where the cell is dry)."""
     a = p[..., :-1]
     b = p[..., 1:]
     s = _cell_curvature(p)
@@ -63,6 +64,11 @@ def positive_part_integral(p, dtheta, weights):
     u0 = jnp.where(pb & ~pa, ucross, 0.0)
     u1 = jnp.where(pa & ~pb, ucross, 1.0)
     u1 = jnp.where(both | mixed, u1, 0.0)
+    return a, b, s, pa, pb, both | mixed, u0, u1
+
+
+def _integral(p, dtheta, weights):
+    a, b, s, pa, pb, wet, u0, u1 = _cells(p)
     um = 0.5 * (u0 + u1)
 
     def pres(u):
@@ -70,7 +76,7 @@ def positive_part_integral(p, dtheta, weights):
 
     p0 = jnp.where(pa, a, 0.0)
     p1 = jnp.where(pb, b, 0.0)
-    pm = jnp.where(both | mixed, pres(um), 0.0)
+    pm = jnp.where(wet, pres(um), 0.0)
     scale = (u1 - u0) * dtheta[..., None] / 6.0
     out = []
     for w in weights:
@@ -79,3 +85,68 @@ def positive_part_integral(p, dtheta, weights):
         cell = scale * (p0 * (wa + u0 * dw) + 4.0 * pm * (wa + um * dw) + p1 * (wa + u1 * dw))
         out.append(jnp.sum(cell, axis=-1))
     return tuple(out)
+
+
+@jax.custom_jvp
+def _integral_p(p, dtheta, weights):
+    return _integral(p, dtheta, weights)
+
+
+@functools.partial(_integral_p.defjvp, symbolic_zeros=True)
+def _integral_p_jvp(primals, tangents):
+    """The tangent in p as one weight per node, G, so that d∫ = Σ G·dp: a contraction per tangent
+    (autodiff through the root formula materialised some forty cell-sized intermediates per
+    tangent; under `jacfwd` over a batch of states that cost 13× the force). The reconstruction
+    vanishes at the wetted part's moving ends, so d∫ = ∫_{u0}^{u1} dp(u)·w(u) du·Δθ exactly, with
+    dp(u) = da(1 − u) + db·u − ds·u(1 − u) linear in the node tangents. The rule is plain JAX
+    (G depends on p through u0, u1), so it is differentiated in turn for higher derivatives."""
+    p, dtheta, weights = primals
+    dp, ddtheta, dweights = tangents
+    out = _integral(p, dtheta, weights)
+    _, _, _, _, _, _, u0, u1 = _cells(p)
+    m = [(u1 ** (k + 1) - u0 ** (k + 1)) / (k + 1) for k in range(4)]  # ∫ u^k du
+    dth = jnp.asarray(dtheta)[..., None]
+    curvature_t = jax.linear_transpose(_cell_curvature, p)
+    zero = jnp.zeros(p.shape[:-1] + (1,), p.dtype)
+    tangent = []
+    for w in weights:
+        wa = w[..., :-1]
+        dw = w[..., 1:] - wa
+        ga = dth * (wa * m[0] + (dw - wa) * m[1] - dw * m[2])  # ∫(1 − u)w
+        gb = dth * (wa * m[1] + dw * m[2])  # ∫u·w
+        gs = dth * (wa * m[1] + (dw - wa) * m[2] - dw * m[3])  # ∫u(1 − u)w
+        shape = jnp.broadcast_shapes(ga.shape, p[..., :-1].shape)
+        ga, gb, gs = (jnp.broadcast_to(g, shape) for g in (ga, gb, gs))
+        (g_curv,) = curvature_t(gs)
+        G = jnp.concatenate([ga, zero], -1) + jnp.concatenate([zero, gb], -1) - g_curv
+        if isinstance(dp, SymbolicZero):
+            tangent.append(jnp.zeros(out[0].shape, out[0].dtype))
+        else:
+            tangent.append(jnp.sum(G * dp, axis=-1))
+    if not all(isinstance(t, SymbolicZero) for t in (ddtheta, *dweights)):
+        # a grid or weight that depends on the differentiated inputs: its part by autodiff of the
+        # formula (the production film has constant tables, so this is not traced there)
+        inst = lambda t, x: jnp.zeros_like(x) if isinstance(t, SymbolicZero) else t
+        _, extra = jax.jvp(
+            lambda dt, ws: _integral(p, dt, ws),
+            (dtheta, weights),
+            (inst(ddtheta, dtheta), tuple(inst(t, x) for t, x in zip(dweights, weights))),
+        )
+        tangent = [t + e for t, e in zip(tangent, extra)]
+    return out, tuple(tangent)
+
+
+def positive_part_integral(p, dtheta, weights):
+    """∫ p⁺(θ) w(θ) dθ along the last axis, on a uniform grid (see the module docstring).
+
+    **Arguments:**
+    - `p`: node pressures, shape `(..., n + 1)` with n ≥ 2, along θ.
+    - `dtheta`: the uniform θ step [rad], broadcastable to `p[..., 0]`.
+    - `weights`: node values of each weight, each broadcastable to `p`.
+
+    **Returns:** a tuple, one array of shape `p.shape[:-1]` per weight.
+    """
+    p = jnp.asarray(p)
+    dtheta = jnp.asarray(dtheta, p.dtype)
+    weights = tuple(jnp.asarray(w, p.dtype) for w in weights)
+    return _integral_p(p, dtheta, weights)

@@ -23,8 +23,10 @@ of a branch), removes that freedom: Σ_k k(a_k·b_ref,k − b_k·a_ref,k) = 0.
 
 **Jacobian.** `optimistix.Newton` differentiates the residual with `jax.jacfwd`. The AFT map is
 wrapped in a custom JVP whose rule evaluates the state Jacobian ∂f/∂u at the N time points once
-(forward-mode autodiff, n tangents per point) and applies it to every tangent: the (2H+1)·n + 1
-tangents of `jacfwd` then cost N·n force tangents instead of N·((2H+1)·n + 1). The rule is the
+and applies it to every tangent. The state Jacobian is the system's `jacobian` (forward-mode
+autodiff with four tangents through each distinct bearing's film, the rest of f being linear),
+so the (2H+1)·n + 1 tangents of `jacfwd` cost 4·N film tangents per bearing instead of
+N·((2H+1)·n + 1). The rule is the
 exact derivative of the discrete residual (no finite differences). Tangents with respect to the
 system's parameters are propagated too, so implicit differentiation of the solve reaches them.
 
@@ -161,12 +163,9 @@ def _aft_jvp(primals, tangents, *, n_time):
     H = (C.shape[0] - 1) // 2
     U = synthesise(C, n_time)
 
-    def f(u):
-        out = problem.rhs(u, omega)
-        return out, out
-
     # the state Jacobian at every time point, once: it does not depend on the tangent
-    J, Fu = jax.vmap(jax.jacfwd(f, has_aux=True))(U)
+    Fu = jax.vmap(lambda u: problem.rhs(u, omega))(U)
+    J = jax.vmap(lambda u: problem.jacobian(u, omega))(U)
     out = analyse(Fu, H)
     dF = jnp.zeros_like(Fu)
     if dC is not None:

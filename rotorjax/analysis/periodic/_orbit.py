@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array
@@ -106,6 +107,18 @@ class _Problem(eqx.Module):
         q_safe = jnp.where(bad, jnp.zeros_like(q), q)
         dq = self.system.f(q_safe, omega)
         return jnp.where(bad, jnp.nan, dq / self.scale)
+
+    def jacobian(self, u, omega):
+        """∂rhs/∂u in scaled units, NaN where `rhs` is. A system's comes from `jacobian` (four
+        tangents per distinct bearing instead of n through every film solve); a generic field's
+        from `jax.jacfwd`."""
+        if self.system is None:
+            return jax.jacfwd(lambda v: self.rhs(v, omega))(u)
+        q = u * self.scale
+        bad = ~(jnp.max(rub_ratios(self.system, q)) < 1.0) | ~jnp.all(jnp.isfinite(q))
+        q_safe = jnp.where(bad, jnp.zeros_like(q), q)
+        J = self.system.jacobian(q_safe, omega) * self.scale[None, :] / self.scale[:, None]
+        return jnp.where(bad, jnp.nan, J)
 
     def rub(self, q):
         """Largest film-based eccentricity ratio (0 for a generic field)."""
