@@ -19,9 +19,10 @@ grid 16×64 (8×32 with --quick). The Hopf point comes from `rotorjax.analysis.h
    Γ = 0.1, which folds just above Ω_th): `continue_cycles(method="harmonic_balance")` (H = 16,
    Hill multipliers) and `continue_cycles(method="shooting")` (single shooting, monodromy by
    autodiff, rtol 1e-10), both from the Hopf point with the same `max_points` (default 8: past the
-   fold). Each is run twice; the second run's wall time is the compile-free time, the difference
-   is reported as compile. Reported: the ratio shooting / harmonic balance, and the fold speed from
-   each.
+   fold). The first call of each is compile plus run; the compile-free time is the median of
+   later calls (5 for harmonic balance, which takes under a second and is noisy on shared cores;
+   1 for shooting), and the first call minus it is reported as compile. Reported: the ratio
+   shooting / harmonic balance, and the fold speed from each.
 
     .venv/bin/python benchmarks/bench_periodic.py            # 16×64
     .venv/bin/python benchmarks/bench_periodic.py --quick    # 8×32, 12 cycles
@@ -68,6 +69,7 @@ from rotorjax.presets import jeffcott_from_groups  # noqa: E402
 OUT = Path(__file__).resolve().parent / "out"
 RTOL = 1e-10
 FD_STEP = 1e-7
+HB_REPEATS = 5
 
 
 def _median_time(fn, repeats):
@@ -144,14 +146,17 @@ def fd_shooting(system, omega, h, *, max_newton=20, tol=1e-8):
     return np.linalg.eigvals(M), T, steps, flows
 
 
-def _timed_twice(fn):
-    """(first-call wall time, second-call wall time, result of the second)."""
+def _timed_twice(fn, repeats=1):
+    """(first-call wall time, median wall time of `repeats` later calls, result of the last)."""
     t0 = time.perf_counter()
     fn()
     first = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    out = fn()
-    return first, time.perf_counter() - t0, out
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return first, float(np.median(times)), out
 
 
 def hb_vs_shooting(grid, points, n_harmonics=16):
@@ -168,7 +173,8 @@ def hb_vs_shooting(grid, points, n_harmonics=16):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         f_hb, t_hb, b_hb = _timed_twice(
-            lambda: continue_cycles(system, h, rng, max_points=points, n_harmonics=n_harmonics)
+            lambda: continue_cycles(system, h, rng, max_points=points, n_harmonics=n_harmonics),
+            repeats=HB_REPEATS,
         )
     print(f"  harmonic balance: {t_hb:.2f} s (first call {f_hb:.1f} s)", flush=True)
     f_sh, t_sh, b_sh = _timed_twice(

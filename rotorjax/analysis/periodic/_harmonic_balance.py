@@ -390,7 +390,9 @@ def _hill_multipliers(problem, C, w, omega, omega_ref, n_time):
 def orbit_from_coefficients(
     problem, omega, C, w, omega_ref, ok, res, steps, hb: HBConfig, floquet, flow_cfg, stats
 ) -> PeriodicOrbit:
-    """A `PeriodicOrbit` from converged (or failed) HB coefficients, with its status."""
+    """A `PeriodicOrbit` from converged (or failed) HB coefficients, with its status.
+    `floquet=None` leaves the multipliers and the truncation error unset (NaN): for the points
+    that only locate a fold."""
     C = jnp.asarray(C)
     n = problem.n
     freq = float(w) * float(omega_ref)
@@ -409,7 +411,7 @@ def orbit_from_coefficients(
     M_si = jnp.full((n, n), jnp.nan)
     mult = jnp.full((n,), jnp.nan + 0j)
     err = float("nan")
-    if bool(ok) and finite and size >= COLLAPSE_AMPLITUDE and max_rub < 1.0:
+    if floquet is not None and bool(ok) and finite and size >= COLLAPSE_AMPLITUDE and max_rub < 1.0:
         om = jnp.asarray(omega, C.dtype)
         err = float(
             truncation_error(problem, C, jnp.asarray(w), om, jnp.asarray(omega_ref), hb.n_time)

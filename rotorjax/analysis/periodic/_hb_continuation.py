@@ -1,7 +1,7 @@
 """Pseudo-arclength continuation of a branch of limit cycles by harmonic balance.
 
 The unknowns Z = (c, w, p) are the scaled Fourier coefficients, w = ω/ω_ref and
-Ω = Ω_ref + p·Ω_scale. A secant predictor is corrected by `optimistix.Newton` on the balance
+Ω = Ω_ref + p·Ω_scale. A secant predictor is corrected by `optimistix.Chord` on the balance
 (`rotorjax.analysis._harmonic_balance`), the integral phase condition against the previous orbit
 and the pseudo-arclength condition ⟨Z − Z_pred, t⟩ = 0. Floquet multipliers come from Hill's
 method at every point (no integration). Events (folds, period doubling, Neimark–Sacker, branch
@@ -40,7 +40,11 @@ from ._steps import STEP_CONTROL, StepControl
 
 @eqx.filter_jit
 def hb_arclength(problem, Z_pred, tangent, C_prev, ref, cfg: HBConfig):
-    """Newton on (c, w, p): the balance at Ω(p), the phase against C_prev and the arclength."""
+    """The corrector on (c, w, p): the balance at Ω(p), the phase against C_prev and the
+    arclength, by optimistix's Chord: one Jacobian at the predictor, its LU factors reused by
+    every iteration, each iteration one residual. Newton's termination test and tolerance; it
+    takes 5–8 iterations where Newton takes 3–4 (hence `StepControl.easy_chord`), at a fraction
+    of the cost, since a Jacobian costs ~10 residuals (benchmarks/README.md, periodic orbits)."""
     omega_ref, whirl_ref, omega_scale = ref
     H = cfg.n_harmonics
     n = C_prev.shape[1]
@@ -54,7 +58,7 @@ def hb_arclength(problem, Z_pred, tangent, C_prev, ref, cfg: HBConfig):
 
     sol = optx.root_find(
         G,
-        optx.Newton(rtol=cfg.newton_tol, atol=cfg.newton_tol),
+        optx.Chord(rtol=cfg.newton_tol, atol=cfg.newton_tol),
         Z_pred,
         max_steps=cfg.max_newton,
         throw=False,
@@ -106,11 +110,11 @@ def continue_cycles_hb(
         raise ValueError(f"omega_scale = {omega_scale!r} is invalid: must be > 0")
     ref = _reference(omega_ref, whirl_ref, omega_scale)
 
-    def finish(z, ok, res, steps):
+    def finish(z, ok, res, steps, floquet="hill"):
         C, w = _unpack(jnp.asarray(z), H, n)
         om = omega_ref + float(z[-1]) * omega_scale
         return orbit_from_coefficients(
-            problem, om, C, float(w), whirl_ref, ok, res, steps, hb, "hill", None, {}
+            problem, om, C, float(w), whirl_ref, ok, res, steps, hb, floquet, None, {}
         )
 
     orbits = [o1, o2]
@@ -173,7 +177,7 @@ def continue_cycles_hb(
             break
         orbits.append(o)
         Zs.append(z)
-        if steps <= control.easy_newton:
+        if steps <= control.easy_chord:
             ds = min(control.grow * ds, ds_max)
 
     stats = dict(points=len(orbits), newton_steps=int(newton), flow_evaluations=0)
@@ -199,7 +203,7 @@ def continue_cycles_hb(
             if not bool(ok):
                 return None
             z = np.asarray(z)
-            o = finish(z, ok, res, steps)
+            o = finish(z, ok, res, steps, floquet=None)  # the fit needs Ω and the amplitude only
             return None if o.status != CONVERGED else (z, o)
 
         return refine_fold(s, Zs, orbits, k, np.linalg.norm, correct)
