@@ -4,7 +4,7 @@
 and returns every orbit. For a sweep, `batched_verdict` runs the same continuation as one
 program per model structure: the two amplitude-pinned first cycles from the Hopf point's normal
 form, then pseudo-arclength steps in one `jax.lax.while_loop` (until every point has stopped, at
-most a fixed budget of steps), each a harmonic-balance chord solve (`hb_arclength`) with the
+most a fixed budget of steps), each a harmonic-balance Newton solve (`hb_arclength`) with the
 same step control (`STEP_CONTROL`), Hill's multipliers and the truncation error at every point,
 and the same stops (the wall, the speed range, the return to
 an equilibrium, the smallest step, `max_points` cycles). A point whose continuation stops or
@@ -159,7 +159,7 @@ def _one_branch(hopf, lo, hi, first_amplitude, wall_limit, cfg, budget, max_poin
         accept = alive & ok & ~collapsed & ~out_of_range & ~fell
         reject = alive & ~ok
         ds_new = jnp.where(reject, ds * STEP_CONTROL.shrink, ds)
-        easy = steps <= STEP_CONTROL.easy_chord
+        easy = steps <= STEP_CONTROL.easy_newton
         ds_new = jnp.where(accept & easy, jnp.minimum(STEP_CONTROL.grow * ds, ds_max), ds_new)
         stop = jnp.where(alive & collapsed, EQUILIBRIUM, stop)
         stop = jnp.where(alive & fell, EQUILIBRIUM, stop)

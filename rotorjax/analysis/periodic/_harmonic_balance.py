@@ -26,9 +26,9 @@ wrapped in a custom JVP whose rule evaluates the state Jacobian ∂f/∂u at the
 and applies it to every tangent. The state Jacobian is the system's `jacobian` (forward-mode
 autodiff with four tangents through each distinct bearing's film, the rest of f being linear),
 so the (2H+1)·n + 1 tangents of `jacfwd` cost 4·N film tangents per bearing instead of
-N·((2H+1)·n + 1). The rule is the
-exact derivative of the discrete residual (no finite differences). Tangents with respect to the
-system's parameters are propagated too, so implicit differentiation of the solve reaches them.
+N·((2H+1)·n + 1). The rule is the exact derivative of the discrete residual (no finite
+differences). Tangents with respect to the system's parameters are propagated too, so implicit
+differentiation of the solve reaches them.
 
 **Floquet multipliers.**
 - `floquet="monodromy"`: the monodromy matrix ∂φ_T/∂u0 by `jax.jacfwd` through one diffrax

@@ -1,7 +1,7 @@
 """Pseudo-arclength continuation of a branch of limit cycles by harmonic balance.
 
 The unknowns Z = (c, w, p) are the scaled Fourier coefficients, w = ω/ω_ref and
-Ω = Ω_ref + p·Ω_scale. A secant predictor is corrected by `optimistix.Chord` on the balance
+Ω = Ω_ref + p·Ω_scale. A secant predictor is corrected by `optimistix.Newton` on the balance
 (`rotorjax.analysis._harmonic_balance`), the integral phase condition against the previous orbit
 and the pseudo-arclength condition ⟨Z − Z_pred, t⟩ = 0. Floquet multipliers come from Hill's
 method at every point (no integration). Events (folds, period doubling, Neimark–Sacker, branch
@@ -40,11 +40,12 @@ from ._steps import STEP_CONTROL, StepControl
 
 @eqx.filter_jit
 def hb_arclength(problem, Z_pred, tangent, C_prev, ref, cfg: HBConfig):
-    """The corrector on (c, w, p): the balance at Ω(p), the phase against C_prev and the
-    arclength, by optimistix's Chord: one Jacobian at the predictor, its LU factors reused by
-    every iteration, each iteration one residual. Newton's termination test and tolerance; it
-    takes 5–8 iterations where Newton takes 3–4 (hence `StepControl.easy_chord`), at a fraction
-    of the cost, since a Jacobian costs ~10 residuals (benchmarks/README.md, periodic orbits)."""
+    """Newton on (c, w, p): the balance at Ω(p), the phase against C_prev and the arclength.
+
+    Newton, not Chord: a chord corrector halves the branch's time, but its iteration count (5–12
+    where Newton takes 3–5, growing with the step) does not map onto the Newton-count rule of
+    `StepControl`, and with a count threshold the branches came out shorter than Newton's
+    (benchmarks/README.md, periodic orbits)."""
     omega_ref, whirl_ref, omega_scale = ref
     H = cfg.n_harmonics
     n = C_prev.shape[1]
@@ -58,7 +59,7 @@ def hb_arclength(problem, Z_pred, tangent, C_prev, ref, cfg: HBConfig):
 
     sol = optx.root_find(
         G,
-        optx.Chord(rtol=cfg.newton_tol, atol=cfg.newton_tol),
+        optx.Newton(rtol=cfg.newton_tol, atol=cfg.newton_tol),
         Z_pred,
         max_steps=cfg.max_newton,
         throw=False,
@@ -177,7 +178,7 @@ def continue_cycles_hb(
             break
         orbits.append(o)
         Zs.append(z)
-        if steps <= control.easy_chord:
+        if steps <= control.easy_newton:
             ds = min(control.grow * ds, ds_max)
 
     stats = dict(points=len(orbits), newton_steps=int(newton), flow_evaluations=0)

@@ -13,9 +13,6 @@ class StepControl:
     shrink: float = 0.5  # factor on a rejected step
     grow: float = 1.5  # factor after an easy correction
     easy_newton: int = 4  # Newton steps at most for a correction to count as easy
-    # the same for the chord iterations of the harmonic-balance corrector: from one predictor,
-    # Newton's 3–4 steps are 5–8 chord iterations (measured on the demo's two lemon branches)
-    easy_chord: int = 8
     min_fraction: float = 1 / 64  # smallest step, as a fraction of the first
     max_factor: float = 5.0  # default largest step, as a multiple of the first
 
