@@ -23,7 +23,7 @@ crossing located inside each cell.
   derivatives are the same on both sides of the tie.
 - **The tangent is a custom JVP** in p: one weight per node, so a tangent is one contraction. The
   reconstruction vanishes at the wetted part's moving ends, so the exact derivative has no
-  boundary term (module `_integral_p_jvp`); the tests check it against autodiff of the formula to
+  boundary term (`_integral_p_jvp`); the tests check it against autodiff of the formula to
   third order.
 """
 
@@ -108,8 +108,8 @@ def _integral_p_jvp(primals, tangents):
     dth = jnp.asarray(dtheta)[..., None]
     curvature_t = jax.linear_transpose(_cell_curvature, p)
     zero = jnp.zeros(p.shape[:-1] + (1,), p.dtype)
-    tangent = []
-    for w in weights:
+
+    def node_weight(w):
         wa = w[..., :-1]
         dw = w[..., 1:] - wa
         ga = dth * (wa * m[0] + (dw - wa) * m[1] - dw * m[2])  # ∫(1 − u)w
@@ -118,11 +118,12 @@ def _integral_p_jvp(primals, tangents):
         shape = jnp.broadcast_shapes(ga.shape, p[..., :-1].shape)
         ga, gb, gs = (jnp.broadcast_to(g, shape) for g in (ga, gb, gs))
         (g_curv,) = curvature_t(gs)
-        G = jnp.concatenate([ga, zero], -1) + jnp.concatenate([zero, gb], -1) - g_curv
-        if isinstance(dp, SymbolicZero):
-            tangent.append(jnp.zeros(out[0].shape, out[0].dtype))
-        else:
-            tangent.append(jnp.sum(G * dp, axis=-1))
+        return jnp.concatenate([ga, zero], -1) + jnp.concatenate([zero, gb], -1) - g_curv
+
+    if isinstance(dp, SymbolicZero):
+        tangent = [jnp.zeros(o.shape, o.dtype) for o in out]
+    else:
+        tangent = [jnp.sum(node_weight(w) * dp, axis=-1) for w in weights]
     if not all(isinstance(t, SymbolicZero) for t in (ddtheta, *dweights)):
         # a grid or weight that depends on the differentiated inputs: its part by autodiff of the
         # formula (the production film has constant tables, so this is not traced there)
