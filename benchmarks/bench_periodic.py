@@ -146,7 +146,7 @@ def fd_shooting(system, omega, h, *, max_newton=20, tol=1e-8):
     return np.linalg.eigvals(M), T, steps, flows
 
 
-def _timed_twice(fn, repeats=1):
+def _first_and_median(fn, repeats=1):
     """(first-call wall time, median wall time of `repeats` later calls, result of the last)."""
     t0 = time.perf_counter()
     fn()
@@ -172,12 +172,12 @@ def hb_vs_shooting(grid, points, n_harmonics=16):
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        f_hb, t_hb, b_hb = _timed_twice(
+        f_hb, t_hb, b_hb = _first_and_median(
             lambda: continue_cycles(system, h, rng, max_points=points, n_harmonics=n_harmonics),
             repeats=HB_REPEATS,
         )
     print(f"  harmonic balance: {t_hb:.2f} s (first call {f_hb:.1f} s)", flush=True)
-    f_sh, t_sh, b_sh = _timed_twice(
+    f_sh, t_sh, b_sh = _first_and_median(
         lambda: continue_cycles(system, h, rng, max_points=points, method="shooting")
     )
     print(f"  shooting: {t_sh:.2f} s (first call {f_sh:.1f} s)", flush=True)
@@ -223,10 +223,12 @@ def sweep_verdict_bench(n_points=16):
 
     params = {"gamma": jnp.geomspace(0.05, 5.0, n_points)}
     rng = (20.0, 20000.0)
-    f_plain, t_plain, _ = _timed_twice(lambda: sweep(make, params, rng, n_scan=40, progress=False))
+    f_plain, t_plain, _ = _first_and_median(
+        lambda: sweep(make, params, rng, n_scan=40, progress=False)
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        f_v, t_v, r = _timed_twice(
+        f_v, t_v, r = _first_and_median(
             lambda: sweep(make, params, rng, n_scan=40, progress=False, verdict=True)
         )
     outcomes = {k: int(np.sum(r.verdict.outcome == k)) for k in set(r.verdict.outcome)}
@@ -238,7 +240,7 @@ def sweep_verdict_bench(n_points=16):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for method in ("sequential", "batched"):
-            timed[method] = _timed_twice(
+            timed[method] = _first_and_median(
                 lambda method=method: sweep_verdict(r, progress=False, method=method)
             )
     vb, vs = timed["batched"][2], timed["sequential"][2]

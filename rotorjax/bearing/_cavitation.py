@@ -67,8 +67,9 @@ def _cells(p):
     return a, b, s, pa, pb, both | mixed, u0, u1
 
 
-def _integral(p, dtheta, weights):
-    a, b, s, pa, pb, wet, u0, u1 = _cells(p)
+def _integral(p, dtheta, weights, cells=None):
+    """The integral itself (`cells`: `_cells(p)`, when the caller already has them)."""
+    a, b, s, pa, pb, wet, u0, u1 = _cells(p) if cells is None else cells
     um = 0.5 * (u0 + u1)
 
     def pres(u):
@@ -102,8 +103,9 @@ def _integral_p_jvp(primals, tangents):
     (G depends on p through u0, u1), so it is differentiated in turn for higher derivatives."""
     p, dtheta, weights = primals
     dp, ddtheta, dweights = tangents
-    out = _integral(p, dtheta, weights)
-    _, _, _, _, _, _, u0, u1 = _cells(p)
+    cells = _cells(p)
+    out = _integral(p, dtheta, weights, cells)
+    u0, u1 = cells[-2:]
     m = [(u1 ** (k + 1) - u0 ** (k + 1)) / (k + 1) for k in range(4)]  # ∫ u^k du
     dth = jnp.asarray(dtheta)[..., None]
     curvature_t = jax.linear_transpose(_cell_curvature, p)

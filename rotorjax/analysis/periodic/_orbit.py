@@ -101,12 +101,16 @@ class _Problem(eqx.Module):
         q = u * self.scale
         if self.system is None:
             return self.field.f(q, omega) / self.scale
-        # Outside the shell the film force is undefined: return NaN there without calling the
-        # bearing, so that an adaptive step is rejected (as in `simulate`).
-        bad = ~(jnp.max(rub_ratios(self.system, q)) < 1.0) | ~jnp.all(jnp.isfinite(q))
-        q_safe = jnp.where(bad, jnp.zeros_like(q), q)
+        bad, q_safe = self._outside(q)
         dq = self.system.f(q_safe, omega)
         return jnp.where(bad, jnp.nan, dq / self.scale)
+
+    def _outside(self, q):
+        """(whether q is outside the shell or not finite, q or zeros there). Outside the shell the
+        film force is undefined: `rhs` and `jacobian` are NaN there without calling the bearing,
+        so that an adaptive step is rejected (as in `simulate`)."""
+        bad = ~(jnp.max(rub_ratios(self.system, q)) < 1.0) | ~jnp.all(jnp.isfinite(q))
+        return bad, jnp.where(bad, jnp.zeros_like(q), q)
 
     def jacobian(self, u, omega):
         """∂rhs/∂u in scaled units, NaN where `rhs` is. A system's comes from `jacobian` (four
@@ -114,9 +118,7 @@ class _Problem(eqx.Module):
         from `jax.jacfwd`."""
         if self.system is None:
             return jax.jacfwd(lambda v: self.rhs(v, omega))(u)
-        q = u * self.scale
-        bad = ~(jnp.max(rub_ratios(self.system, q)) < 1.0) | ~jnp.all(jnp.isfinite(q))
-        q_safe = jnp.where(bad, jnp.zeros_like(q), q)
+        bad, q_safe = self._outside(u * self.scale)
         J = self.system.jacobian(q_safe, omega) * self.scale[None, :] / self.scale[:, None]
         return jnp.where(bad, jnp.nan, J)
 
