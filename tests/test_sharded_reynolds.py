@@ -27,8 +27,18 @@ if threads != "default":
     rj.configure_cpu(threads=int(threads))
 import jax
 jax.config.update("jax_enable_x64", True)
-import jax.numpy as jnp, numpy as np
+import equinox as eqx, jax.numpy as jnp, numpy as np
+import rotorjax.analysis._sweep as _sweep
 from rotorjax.analysis import sweep
+
+chunk, spread = _sweep._chunk, []
+
+def spy(*args, **kw):  # the number of devices each chunk's outputs lie on
+    out = chunk(*args, **kw)
+    spread.append(len(jax.tree_util.tree_leaves(eqx.filter(out, eqx.is_array))[0].sharding.device_set))
+    return out
+
+_sweep._chunk = spy
 
 def lemon(point):
     return rj.presets.jeffcott_from_groups(
@@ -41,10 +51,11 @@ ranges = np.tile([0.3 * unit, 15.0 * unit], (n, 1))
 devs = jax.devices()
 kw = dict(n_scan=24, progress=False)
 ref = sweep(lemon, params, ranges, devices=devs[:1], **kw)  # one vmapped chunk of n points
+spread.clear()
 runs = [sweep(lemon, params, ranges, **kw) for _ in range(3)]  # sharded over every device
 names = [open(f"/proc/self/task/{t}/comm").read().strip() for t in os.listdir("/proc/self/task")]
 out = {"n_devices": len(devs), "pool_threads": sum(x == "tf_XLAEigen" for x in names),
-       "sharded_on": [len(r.hopf_results.omega_th.sharding.device_set) for r in runs]}
+       "sharded_on": spread}
 for k in ("omega_th", "omega0", "re_c1", "l1", "mu2", "status"):
     out[k] = [np.asarray(getattr(r, k)).tolist() for r in [ref] + runs]
 print("RESULT " + json.dumps(out))
@@ -76,7 +87,7 @@ def test_sharded_reynolds_sweep_equals_one_device(n_devices, n_points, threads):
     line = next(ln for ln in run.stdout.splitlines() if ln.startswith("RESULT "))
     out = json.loads(line[len("RESULT ") :])
     assert out["n_devices"] == n_devices
-    assert out["sharded_on"] == [n_devices] * 3
+    assert len(out["sharded_on"]) >= 3 and set(out["sharded_on"]) == {n_devices}
     assert out["pool_threads"] >= 2  # a multi-thread pool
     status = np.asarray(out["status"])
     assert (status == status[0]).all()

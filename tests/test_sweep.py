@@ -140,10 +140,20 @@ from rotorjax._xla import apply_fast_compile_flags, apply_safe_cpu_flags
 apply_safe_cpu_flags(); apply_fast_compile_flags()
 import jax
 jax.config.update("jax_enable_x64", True)
-import jax.numpy as jnp, numpy as np
+import equinox as eqx, jax.numpy as jnp, numpy as np
 import rotorjax as rj
+import rotorjax.analysis._sweep as _sweep
 from rotorjax.analysis import sweep
 from rotorjax.bearing import ShortBearing
+
+chunk, spread = _sweep._chunk, []
+
+def spy(*args, **kw):  # the number of devices each chunk's outputs lie on
+    out = chunk(*args, **kw)
+    spread.append(len(jax.tree_util.tree_leaves(eqx.filter(out, eqx.is_array))[0].sharding.device_set))
+    return out
+
+_sweep._chunk = spy
 
 def make(point):
     return rj.presets.jeffcott_from_groups(
@@ -158,9 +168,9 @@ ranges[1] = (0.2 * unit, 0.5 * unit)  # no crossing: must stay isolated on its d
 devs = jax.devices()
 kw = dict(n_scan=24, chunk_size=4, progress=False)
 a = sweep(make, params, ranges, **kw)  # all four devices: 4 points per chunk, 1 per device
+sharded_on = list(spread)
 b = sweep(make, params, ranges, devices=devs[:1], **kw)
-arr = a.hopf_results.omega_th
-out = {"n_devices": len(devs), "sharded_on": len(arr.sharding.device_set)}
+out = {"n_devices": len(devs), "sharded_on": sharded_on}
 for k in ("omega_th", "omega0", "re_c1", "l1", "mu2", "omega_bar_th", "sommerfeld_o", "status"):
     out[k] = [np.asarray(getattr(a, k)).tolist(), np.asarray(getattr(b, k)).tolist()]
 print("RESULT " + json.dumps(out))
@@ -171,9 +181,9 @@ print("RESULT " + json.dumps(out))
 def test_sharded_sweep_equals_unsharded():
     """Under `--xla_force_host_platform_device_count=4` the sweep lays each chunk over the four
     devices (`shard_map`); its table equals the single-device sweep's point for point (relative
-    1e-10; the no-crossing point is marked the same on both). The model has short bearings: one
-    with finite-difference bearings stays on one CPU device, and asking for several raises. Slow:
-    two programs compile in a fresh process."""
+    1e-10; the no-crossing point is marked the same on both). The model has short bearings
+    (`test_sharded_reynolds.py` shards finite-difference ones). Slow: two programs compile in a
+    fresh process."""
     import os
     import subprocess
     import sys
@@ -188,7 +198,7 @@ def test_sharded_sweep_equals_unsharded():
     assert run.returncode == 0, run.stderr[-3000:]
     line = next(ln for ln in run.stdout.splitlines() if ln.startswith("RESULT "))
     out = json.loads(line[len("RESULT ") :])
-    assert out["n_devices"] == 4 and out["sharded_on"] == 4
+    assert out["n_devices"] == 4 and out["sharded_on"] == [4, 4]  # 6 points in 2 chunks of 4
     sa, sb = (np.asarray(x) for x in out["status"])
     np.testing.assert_array_equal(sa, sb)
     assert sa[1] == NO_CROSSING and np.sum(sa == FOUND) == 5

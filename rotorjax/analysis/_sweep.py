@@ -21,9 +21,10 @@ group (Ω̄_th = Ω_th √(c_b/g)) sit where its crossing is.
 is laid over them with `jax.shard_map` on a one-axis `jax.sharding.Mesh`: every device runs the
 vmapped analysis on its own slice of the chunk, with no communication (the points are
 independent), in one program compiled once (the chunk size is rounded up to a multiple of the
-device count). `check_vma=False`, because lineax compares the pytree structure of its operands
-including `ShapeDtypeStruct.sharding`, and inside `shard_map` one side carries the manual mesh and
-the other none (lineax issue #185, open); while the sharded chunk is traced, lineax's structure
+device count); the results come back to the host shard by shard, so no collective runs at all.
+`check_vma=False`, because lineax compares the pytree structure of its operands including
+`ShapeDtypeStruct.sharding`, and inside `shard_map` one side carries the manual mesh and the
+other none (lineax issue #185, open); while the sharded chunk is traced, lineax's structure
 comparison sees shape and dtype only (`_lineax_ignores_sharding`). On CPU host devices jaxlib's
 batched LAPACK kernels can deadlock when several host devices run them at once: there each device
 takes one point per chunk (see `sweep`). Models with finite-difference (Reynolds) bearings shard
@@ -573,9 +574,14 @@ def sweep(
     finally:
         if bar is not None:
             bar.close()
+    # Each chunk's outputs come to the host shard by shard and are joined in NumPy: joining
+    # sharded arrays with jnp would compile a program with collectives (all-gather, all-to-all),
+    # and on CPU host devices a collective waits for every device's thread at a rendezvous that
+    # XLA abandons, killing the process, after 40 s (seen on a loaded 2-core machine).
     _, static = eqx.partition(outs[0], eqx.is_array)
     arrays = jax.tree_util.tree_map(
-        lambda *xs: jnp.concatenate(xs)[:n], *[eqx.filter(o, eqx.is_array) for o in outs]
+        lambda *xs: np.concatenate([np.asarray(x) for x in xs])[:n],
+        *[eqx.filter(o, eqx.is_array) for o in outs],
     )
     hopf_results, point, invalid, messages = eqx.combine(arrays, static)
     invalid = np.asarray(invalid)

@@ -25,6 +25,7 @@ import warnings
 from pathlib import Path
 
 from ..model import _bearing as _model
+from ._report import demo_text, run_words, wrap
 
 HELP = "the Jeffcott rotor on lemon-bore bearings: Γ sweep, Hopf types, nonlinear verdicts, whirl"
 DESCRIPTION = """\
@@ -401,14 +402,6 @@ def _orbit_axes(ax, bearing, runs, cycles, zoom):
     ax.legend(fontsize=7, loc="upper right")
 
 
-def _run_words(r):
-    if r["ended_by"] == "t_end" and r["final_amplitude_c"] is not None:
-        return f"after {r['t_end_s']:.2f} s: {r['final_amplitude_c']:.3f} c_b"
-    if r["ended_by"] == "rub":
-        return f"reached the wall (rub) at t = {r['t_end_s']:.2f} s"
-    return f"{r['ended_by']} at t = {r['t_end_s']:.2f} s (|e| = {r['final_offset_c']:.2f} c_b)"
-
-
 def _case_figure(name, case, runs, bearing):
     """The transients of one case around its cycles; a hard design gets a second panel (the
     jump just above Ω_jump)."""
@@ -428,7 +421,7 @@ def _case_figure(name, case, runs, bearing):
             axes[0],
             bearing,
             [
-                (f"simulated, start {r['start_factor']:g}× ({_run_words(r)})", r["_xy"], col)
+                (f"simulated, start {r['start_factor']:g}× ({run_words(r)})", r["_xy"], col)
                 for r, col in zip(settle, ("tab:blue", "tab:green"))
             ],
             small,
@@ -446,7 +439,7 @@ def _case_figure(name, case, runs, bearing):
             axes[0],
             bearing,
             [
-                (f"start {r['start_factor']:g}× ({_run_words(r)})", r["_xy"], col)
+                (f"start {r['start_factor']:g}× ({run_words(r)})", r["_xy"], col)
                 for r, col in zip(runs, ("tab:green", "tab:red"))
             ],
             small,
@@ -475,7 +468,7 @@ def _case_figure(name, case, runs, bearing):
         )
         axes[1].set_title(
             f"just above Ω_jump = {v['omega_jump_over_omega_th']:.4f} Ω_th: Ω = "
-            f"{r['speed_over_omega_th']:.4f} Ω_th, {_run_words(r)}\n{_wrap(target, 80)}",
+            f"{r['speed_over_omega_th']:.4f} Ω_th, {run_words(r)}\n{wrap(target, 80)}",
             fontsize=9,
         )
     return fig
@@ -488,12 +481,6 @@ def _offset_words(settle):
         return "the starts did not run to the end"
     left = ", ".join(f"{r['offset_left']:.2f}" for r in done)
     return f"offset left {left} (Floquet e^(−t/τ): {done[0]['offset_left_floquet']:.2f})"
-
-
-def _wrap(text, width):
-    import textwrap
-
-    return "\n".join(textwrap.wrap(text, width))
 
 
 def _branch_figure(name, case, verdict):
@@ -715,7 +702,7 @@ def run(args) -> int:
         "files": {k: str(p) for k, p in files.items()},
     }
     files["summary"].write_text(json.dumps(summary, indent=2))
-    print(_table(lines, line_docs, cases))
+    print(demo_text(lines, line_docs, cases))
     print(
         f"  timing: sweep {t_sweep:.1f} s, branches and transients {t_sim:.1f} s, "
         f"total {time.perf_counter() - t_start:.1f} s (a first run is mostly compilation; later runs "
@@ -734,10 +721,6 @@ def _subset(res, sl):
     return jax.tree_util.tree_map(lambda x: x[sl] if getattr(x, "ndim", 0) > 0 else x, res)
 
 
-def _ratio_text(x):
-    return "–" if x is None else f"{x:.4f}"
-
-
 def _stretches(gammas, types):
     """[(type, Γ_first, Γ_last)] runs of equal type along the Γ line."""
     out = []
@@ -747,60 +730,3 @@ def _stretches(gammas, types):
         else:
             out.append({"type": t, "gamma_from": float(g), "gamma_to": float(g)})
     return out
-
-
-def _table(lines, line_docs, cases) -> str:
-    import numpy as np
-
-    rows = ["", "  Γ sweep (type along Γ):"]
-    for doc, line in zip(line_docs, lines):
-        parts = [f"{s['type']} {s['gamma_from']:.3g}–{s['gamma_to']:.3g}" for s in doc["stretches"]]
-        ob = line.omega_bar_th[:, 0]
-        rng = f"Ω̄_th {np.nanmin(ob):.2f}–{np.nanmax(ob):.2f}" if np.isfinite(ob).any() else ""
-        wr = line.whirl_ratio
-        wrs = f"whirl {np.nanmin(wr):.2f}–{np.nanmax(wr):.2f}" if np.isfinite(wr).any() else ""
-        rows.append(f"    K̄ = {doc['stiffness_bar']:g}: " + "; ".join(parts) + f"   ({rng}, {wrs})")
-    rows.append("")
-    head = (
-        f"  {'case':<14}{'Γ':>6}{'K̄':>5}{'Ω_th [rpm]':>12}{'Ω̄_th':>7}{'ω0/Ω':>7}  {'l1 type':<14}"
-        f"{'verdict':<12}{'Ω_fold/Ω_th':>12}{'Ω_jump/Ω_th':>12}"
-    )
-    rows.append(head)
-    for name, cs in cases.items():
-        v = cs["verdict"]
-        rows.append(
-            f"  {name:<14}{cs['gamma']:>6g}{cs['stiffness_bar']:>5g}{cs['omega_th_rpm']:>12.0f}"
-            f"{cs['omega_bar_th']:>7.2f}{cs['whirl_ratio']:>7.3f}  {cs['type']:<14}"
-            f"{v['outcome']:<12}{_ratio_text(v['omega_fold_over_omega_th']):>12}"
-            f"{_ratio_text(v['omega_jump_over_omega_th']):>12}"
-        )
-    for name, cs in cases.items():
-        rows.append("")
-        rows.append(
-            f"  {name}: {_wrap(cs['verdict']['message'], 96).replace(chr(10), chr(10) + '    ')}"
-        )
-        for r in cs["runs"]:
-            what = {
-                "settle": f"on the stable branch, start {r['start_factor']:g}× its cycle",
-                "jump": "just above Ω_jump, start on the fold's cycle",
-                "inside": f"start {r['start_factor']:g}× the unstable cycle",
-                "outside": f"start {r['start_factor']:g}× the unstable cycle",
-            }[r["kind"]]
-            rows.append(
-                f"    simulated at {r['speed_over_omega_th']:.4f} Ω_th, {what}: "
-                f"{r['start_amplitude_c']:.3f} c_b → {_run_words(r)}"
-                + (
-                    f"; offset from the cycle left {r['offset_left']:.2f} (Floquet e^(−t/τ) "
-                    f"{r['offset_left_floquet']:.2f})"
-                    if "offset_left" in r
-                    else ""
-                )
-            )
-        rows.append(
-            f"    harmonic balance at {cs['simulated_speed_over_omega_th']:.4f} Ω_th: "
-            f"{'stable' if cs['hb_stable'] else 'unstable'} cycle {cs['hb_amplitude_c']:.3f} c_b "
-            f"(normal form {cs['predicted_amplitude_c']:.3f} c_b)"
-        )
-        for note in cs["notes"]:
-            rows.append("    note: " + _wrap(note, 92).replace("\n", "\n      "))
-    return "\n".join(rows)

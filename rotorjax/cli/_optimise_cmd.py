@@ -263,7 +263,7 @@ def _figures(model, settings, before, after, out: Path):
 
 def run(args) -> int:
     from .. import __version__, design
-    from ._report import safe_print
+    from ._report import optimise_text, safe_print
     from ._stability_cmd import _no_async_dispatch, _settings
 
     _no_async_dispatch()
@@ -356,7 +356,7 @@ def run(args) -> int:
     if args.json:
         print(json.dumps(doc, indent=2, allow_nan=False))
     else:
-        safe_print(_report(doc, names, qnames))
+        safe_print(optimise_text(doc, names, qnames))
     return 0 if res.feasible else 1
 
 
@@ -378,48 +378,3 @@ def _json_safe(x):
         f = float(x)
         return f if math.isfinite(f) else None
     return x
-
-
-def _fmt(x):
-    return "—" if x is None else f"{x:.6g}"
-
-
-def _report(doc, names, qnames) -> str:
-    from .. import design
-
-    lines = [
-        f"Model: {doc['model']['name'] or doc['model']['kind']} ({doc['model']['file']})",
-        f"{doc['objective']['sense']} {doc['objective']['quantity']}: {doc['status']} "
-        f"({doc['n_evaluations']} evaluations) — {doc['message']}",
-        "",
-        f"  {'':<22}{'before':>14}{'after':>14}",
-    ]
-    d = doc["design"]
-    for n in names:
-        lo, hi = doc["bounds"][n]
-        lines.append(
-            f"  {n:<22}{_fmt(doc['start'][n]):>14}{_fmt(None if d is None else d[n]):>14}"
-            f"   bounds [{lo:.4g}, {hi:.4g}]"
-        )
-    a = doc["after"]
-    for q in qnames:
-        label, unit = design.QUANTITIES[q]
-        lines.append(
-            f"  {q + (' [' + unit + ']' if unit else ''):<22}{_fmt(doc['before'][q]):>14}"
-            f"{_fmt(None if a is None else a[q]):>14}   {label}"
-        )
-    if doc["constraints"]:
-        lines += ["", "Requirements at the final design"]
-        for c in doc["constraints"]:
-            op = ">=" if c["kind"] == "lower" else "<="
-            lines.append(
-                f"  {c['quantity']} {op} {c['bound']:.6g}: {_fmt(c['value'])} "
-                f"({'ok' if c['satisfied'] else 'VIOLATED'})"
-            )
-    if not doc["feasible"]:
-        lines += [
-            "",
-            "INFEASIBLE: no design within the bounds meets the requirements (nothing written but the table)",
-        ]
-    lines += ["", "Files: " + ", ".join(doc["files"])]
-    return "\n".join(lines)

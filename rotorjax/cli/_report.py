@@ -396,3 +396,127 @@ def api684_text(doc: dict) -> list[str]:
         )
     lines.append("  verdict  " + ("passes Level II" if l2["passes"] else "FAILS Level II"))
     return lines
+
+
+def _fmt(x):
+    return "—" if x is None else f"{x:.6g}"
+
+
+def optimise_text(doc, names, qnames) -> str:
+    """The optimiser's report: the design and the quantities before and after, the requirements."""
+    from .. import design
+
+    lines = [
+        f"Model: {doc['model']['name'] or doc['model']['kind']} ({doc['model']['file']})",
+        f"{doc['objective']['sense']} {doc['objective']['quantity']}: {doc['status']} "
+        f"({doc['n_evaluations']} evaluations) — {doc['message']}",
+        "",
+        f"  {'':<22}{'before':>14}{'after':>14}",
+    ]
+    d = doc["design"]
+    for n in names:
+        lo, hi = doc["bounds"][n]
+        lines.append(
+            f"  {n:<22}{_fmt(doc['start'][n]):>14}{_fmt(None if d is None else d[n]):>14}"
+            f"   bounds [{lo:.4g}, {hi:.4g}]"
+        )
+    a = doc["after"]
+    for q in qnames:
+        label, unit = design.QUANTITIES[q]
+        lines.append(
+            f"  {q + (' [' + unit + ']' if unit else ''):<22}{_fmt(doc['before'][q]):>14}"
+            f"{_fmt(None if a is None else a[q]):>14}   {label}"
+        )
+    if doc["constraints"]:
+        lines += ["", "Requirements at the final design"]
+        for c in doc["constraints"]:
+            op = ">=" if c["kind"] == "lower" else "<="
+            lines.append(
+                f"  {c['quantity']} {op} {c['bound']:.6g}: {_fmt(c['value'])} "
+                f"({'ok' if c['satisfied'] else 'VIOLATED'})"
+            )
+    if not doc["feasible"]:
+        lines += [
+            "",
+            "INFEASIBLE: no design within the bounds meets the requirements (nothing written but the table)",
+        ]
+    lines += ["", "Files: " + ", ".join(doc["files"])]
+    return "\n".join(lines)
+
+
+def _ratio_text(x):
+    return "–" if x is None else f"{x:.4f}"
+
+
+def wrap(text, width):
+    import textwrap
+
+    return "\n".join(textwrap.wrap(text, width))
+
+
+def run_words(r):
+    """How a demo transient ended, in words."""
+    if r["ended_by"] == "t_end" and r["final_amplitude_c"] is not None:
+        return f"after {r['t_end_s']:.2f} s: {r['final_amplitude_c']:.3f} c_b"
+    if r["ended_by"] == "rub":
+        return f"reached the wall (rub) at t = {r['t_end_s']:.2f} s"
+    return f"{r['ended_by']} at t = {r['t_end_s']:.2f} s (|e| = {r['final_offset_c']:.2f} c_b)"
+
+
+def demo_text(lines, line_docs, cases) -> str:
+    """The demo's table: the type along each Γ line, one row per case, and each case's verdict and
+    transients."""
+    import numpy as np
+
+    rows = ["", "  Γ sweep (type along Γ):"]
+    for doc, line in zip(line_docs, lines):
+        parts = [f"{s['type']} {s['gamma_from']:.3g}–{s['gamma_to']:.3g}" for s in doc["stretches"]]
+        ob = line.omega_bar_th[:, 0]
+        rng = f"Ω̄_th {np.nanmin(ob):.2f}–{np.nanmax(ob):.2f}" if np.isfinite(ob).any() else ""
+        wr = line.whirl_ratio
+        wrs = f"whirl {np.nanmin(wr):.2f}–{np.nanmax(wr):.2f}" if np.isfinite(wr).any() else ""
+        rows.append(f"    K̄ = {doc['stiffness_bar']:g}: " + "; ".join(parts) + f"   ({rng}, {wrs})")
+    rows.append("")
+    head = (
+        f"  {'case':<14}{'Γ':>6}{'K̄':>5}{'Ω_th [rpm]':>12}{'Ω̄_th':>7}{'ω0/Ω':>7}  {'l1 type':<14}"
+        f"{'verdict':<12}{'Ω_fold/Ω_th':>12}{'Ω_jump/Ω_th':>12}"
+    )
+    rows.append(head)
+    for name, cs in cases.items():
+        v = cs["verdict"]
+        rows.append(
+            f"  {name:<14}{cs['gamma']:>6g}{cs['stiffness_bar']:>5g}{cs['omega_th_rpm']:>12.0f}"
+            f"{cs['omega_bar_th']:>7.2f}{cs['whirl_ratio']:>7.3f}  {cs['type']:<14}"
+            f"{v['outcome']:<12}{_ratio_text(v['omega_fold_over_omega_th']):>12}"
+            f"{_ratio_text(v['omega_jump_over_omega_th']):>12}"
+        )
+    for name, cs in cases.items():
+        rows.append("")
+        rows.append(
+            f"  {name}: {wrap(cs['verdict']['message'], 96).replace(chr(10), chr(10) + '    ')}"
+        )
+        for r in cs["runs"]:
+            what = {
+                "settle": f"on the stable branch, start {r['start_factor']:g}× its cycle",
+                "jump": "just above Ω_jump, start on the fold's cycle",
+                "inside": f"start {r['start_factor']:g}× the unstable cycle",
+                "outside": f"start {r['start_factor']:g}× the unstable cycle",
+            }[r["kind"]]
+            rows.append(
+                f"    simulated at {r['speed_over_omega_th']:.4f} Ω_th, {what}: "
+                f"{r['start_amplitude_c']:.3f} c_b → {run_words(r)}"
+                + (
+                    f"; offset from the cycle left {r['offset_left']:.2f} (Floquet e^(−t/τ) "
+                    f"{r['offset_left_floquet']:.2f})"
+                    if "offset_left" in r
+                    else ""
+                )
+            )
+        rows.append(
+            f"    harmonic balance at {cs['simulated_speed_over_omega_th']:.4f} Ω_th: "
+            f"{'stable' if cs['hb_stable'] else 'unstable'} cycle {cs['hb_amplitude_c']:.3f} c_b "
+            f"(normal form {cs['predicted_amplitude_c']:.3f} c_b)"
+        )
+        for note in cs["notes"]:
+            rows.append("    note: " + wrap(note, 92).replace("\n", "\n      "))
+    return "\n".join(rows)
