@@ -16,6 +16,9 @@ from pathlib import Path
 CACHE_ENV = "ROTORJAX_CACHE_DIR"
 """The environment variable that overrides the cache directory."""
 
+PROGRAMS_SUBDIR = "programs"
+"""Where, inside the cache directory, the traced analyses are kept (`rotorjax._programs`)."""
+
 
 def default_cache_dir() -> Path:
     """`$ROTORJAX_CACHE_DIR`, else `$XDG_CACHE_HOME/rotorjax/jax`, else `~/.cache/rotorjax/jax`."""
@@ -32,7 +35,9 @@ def enable_cache(path: str | os.PathLike | None = None) -> Path:
       `$ROTORJAX_CACHE_DIR`, else `$XDG_CACHE_HOME/rotorjax/jax`, else `~/.cache/rotorjax/jax`.
 
     Every compiled program is kept, however fast it compiled (JAX's minimum compile time and entry
-    size are set to 0): rotorjax's programs are many and each costs seconds on a small CPU. This
+    size are set to 0): rotorjax's programs are many and each costs seconds on a small CPU. The
+    analyses' traced programs are kept too, in the subdirectory `programs` (`rotorjax._programs`):
+    a later process runs them without tracing Python again. This
     sets process-wide jax config (`jax_compilation_cache_dir`, and the two minimums), which is why
     the library never calls it at import. Programs compiled before the call are not written back.
     """
@@ -50,4 +55,7 @@ def enable_cache(path: str | os.PathLike | None = None) -> Path:
     # The cache is looked up once per process, at the first compile; reset so this call takes
     # effect even after earlier compiles.
     compilation_cache.reset_cache()
+    from . import _programs
+
+    _programs.set_store(directory / PROGRAMS_SUBDIR)
     return directory

@@ -8,6 +8,8 @@ Each of these relies on something the library does not promise, so each has a te
 - `minimiser_aux`, `minimiser_value`, `minimiser_terminated`: read fields of an optimistix
   minimiser's state (BFGS), which `rotorjax.design.optimise` steps itself.
 - `replace_static_field`: sets a field of a frozen `equinox.Module` copy (`object.__setattr__`).
+- `export_any_custom_call`: `jax.export.DisabledSafetyCheck.custom_call("ALL")`, which jax's
+  export check reads as "every target" (its source, not its docstring, says so).
 """
 
 from __future__ import annotations
@@ -99,3 +101,11 @@ def replace_static_field(module: eqx.Module, name: str, value) -> eqx.Module:
     new = copy.copy(module)
     object.__setattr__(new, name, value)
     return new
+
+
+def export_any_custom_call():
+    """The `disabled_checks` entry under which `jax.export.export` accepts a program whatever
+    custom calls it holds (LAPACK's among them, which carry no cross-version compatibility
+    guarantee). For programs that only this jax/jaxlib will load (`rotorjax._programs`). Naming
+    each target instead would need the program lowered once more only to read their names."""
+    return jax.export.DisabledSafetyCheck.custom_call("ALL")

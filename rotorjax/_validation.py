@@ -21,14 +21,31 @@ def is_concrete(x) -> bool:
 
 
 def as_float(name: str, value) -> jax.Array:
-    """Convert `value` to a floating JAX array (keeps float64 where enabled)."""
-    try:
+    """Convert `value` to a floating JAX array (keeps float64 where enabled). A concrete value is
+    converted on the host and transferred (`jnp.asarray` of host data compiles a staging program
+    per shape and dtype); a Python float stays weakly typed, as `jnp.asarray` leaves it."""
+    if isinstance(value, jax.Array) or not is_concrete(value):
         arr = jnp.asarray(value)
-    except TypeError as e:
+        if not jnp.issubdtype(arr.dtype, jnp.floating):
+            arr = arr.astype(jnp.result_type(float))
+        return arr
+    if isinstance(value, float):
+        return jax.device_put(value)
+    try:
+        host = np.asarray(value)
+        if not np.issubdtype(host.dtype, np.floating):
+            host = host.astype(jnp.result_type(float))
+    except (TypeError, ValueError) as e:
         raise TypeError(f"{name} must be a number or array, got {value!r}") from e
-    if not jnp.issubdtype(arr.dtype, jnp.floating):
-        arr = arr.astype(jnp.result_type(float))
-    return arr
+    return jax.device_put(host)
+
+
+def asarray(value, dtype) -> jax.Array:
+    """`jnp.asarray(value, dtype)`, converted on the host when `value` is concrete (a transfer,
+    not a conversion program compiled or loaded once per process)."""
+    if is_concrete(value) and not isinstance(value, jax.Array):
+        return jax.device_put(np.asarray(value, dtype=dtype))
+    return jnp.asarray(value, dtype=dtype)
 
 
 _COLLECTORS: list[list] = []
@@ -80,19 +97,29 @@ def check(name: str, value, bad, message: str, *, error=ValueError) -> jax.Array
     return eqx.error_if(value, bad, f"{name} is invalid: {message}")
 
 
+def host(value):
+    """`(value, numpy)` with `value` as a NumPy array when concrete (a check on it then runs no JAX
+    program: each eager jnp comparison is a program of its own, compiled or loaded once per
+    process), else `(value, jax.numpy)`."""
+    return (np.asarray(value), np) if is_concrete(value) else (value, jnp)
+
+
 def positive(name: str, value) -> jax.Array:
     value = as_float(name, value)
-    return check(name, value, ~((value > 0) & jnp.isfinite(value)), "must be > 0 (and finite)")
+    x, xp = host(value)
+    return check(name, value, ~((x > 0) & xp.isfinite(x)), "must be > 0 (and finite)")
 
 
 def nonnegative(name: str, value) -> jax.Array:
     value = as_float(name, value)
-    return check(name, value, ~((value >= 0) & jnp.isfinite(value)), "must be >= 0 (and finite)")
+    x, xp = host(value)
+    return check(name, value, ~((x >= 0) & xp.isfinite(x)), "must be >= 0 (and finite)")
 
 
 def in_range(name: str, value, lo: float, hi: float, *, closed_hi: bool = False) -> jax.Array:
     value = as_float(name, value)
-    bad = ~((value >= lo) & ((value <= hi) if closed_hi else (value < hi)))
+    x, _ = host(value)
+    bad = ~((x >= lo) & ((x <= hi) if closed_hi else (x < hi)))
     bracket = "]" if closed_hi else ")"
     return check(name, value, bad, f"must lie in [{lo}, {hi}{bracket}")
 

@@ -27,7 +27,8 @@ logger.addHandler(handler)
 from rotorjax.cli import main
 status = main(sys.argv[1:])
 refused = [l for l in log.getvalue().splitlines() if "because it uses host callbacks" in l]
-print(json.dumps(dict(status=status, events=events, refused=refused)))
+from rotorjax import _programs
+print(json.dumps(dict(status=status, events=events, refused=refused, programs=_programs.STATS)))
 """
 
 
@@ -55,7 +56,8 @@ MISSES = "/jax/compilation_cache/cache_misses"
 
 def test_second_process_compiles_nothing(tmp_path):
     """`rotorjax bearing` twice: the first process fills the cache, the second loads every
-    program from it (no cache miss, so no XLA compilation) and prints the same answer."""
+    program from it (no cache miss, so no XLA compilation; the static solve's traced program from
+    the store, so no tracing either) and prints the same answer."""
     cache = tmp_path / "cache"
     argv = ["bearing", "--json"]
     first = _cli(argv, cache)
@@ -63,13 +65,19 @@ def test_second_process_compiles_nothing(tmp_path):
     assert first["events"].get(MISSES, 0) > 0
     assert first["refused"] == []  # no program holds a host callback
     entries = sorted(p.name for p in cache.iterdir())
-    assert any(name.startswith("jit__static_core") for name in entries)
+    assert any(name.startswith("jit_call") for name in entries)  # a stored program, compiled
+    stored = sorted(p.name for p in (cache / "programs").iterdir())
+    assert first["programs"]["exported"] >= 1 and len(stored) == first["programs"]["exported"]
     second = _cli(argv, cache)
     assert second["status"] == 0
     assert second["events"].get(MISSES, 0) == 0
-    # Every program the first process compiled or loaded, the second loads.
-    assert second["events"][HITS] == first["events"].get(HITS, 0) + first["events"][MISSES]
+    assert second["programs"]["loaded"] == first["programs"]["exported"]
+    assert second["programs"]["exported"] == 0
+    # The second loads what it runs; it runs no more programs than the first (fewer: the first
+    # also ran the small programs that tracing the static solve evaluates).
+    assert 0 < second["events"][HITS] <= first["events"].get(HITS, 0) + first["events"][MISSES]
     assert sorted(p.name for p in cache.iterdir()) == entries
+    assert sorted(p.name for p in (cache / "programs").iterdir()) == stored
 
 
 def test_no_cache_writes_nothing(tmp_path):

@@ -14,6 +14,7 @@ import optimistix as optx
 import pytest
 
 from rotorjax._compat import (
+    export_any_custom_call,
     implicit_root,
     lineax_ignores_sharding,
     minimiser_aux,
@@ -93,3 +94,22 @@ def test_replace_static_field():
     assert jax.tree_util.tree_structure(new) != jax.tree_util.tree_structure(m)
     with pytest.raises(ValueError, match="no field 'nope'"):
         replace_static_field(m, "nope", 1)
+
+
+def test_export_accepts_every_custom_call_under_all():
+    """A program with a LAPACK custom call (lineax's QR solve: ormqr, which has no compatibility
+    guarantee) is refused by `jax.export` by default and accepted with `export_any_custom_call()`;
+    the exported program, serialized and loaded back, gives the plain call's answer."""
+    from jax import export
+
+    def f(a, b):
+        return lx.linear_solve(lx.MatrixLinearOperator(a), b, lx.QR(), throw=False).value
+
+    specs = (jax.ShapeDtypeStruct((3, 3), jnp.float64), jax.ShapeDtypeStruct((3,), jnp.float64))
+    with pytest.raises(ValueError, match="custom calls whose targets have no compatibility"):
+        export.export(jax.jit(f))(*specs)
+    exported = export.export(jax.jit(f), disabled_checks=[export_any_custom_call()])(*specs)
+    loaded = export.deserialize(exported.serialize())
+    a = jnp.asarray([[4.0, 1.0, 0.0], [1.0, 3.0, 1.0], [0.0, 1.0, 2.0]])
+    b = jnp.asarray([1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(np.asarray(loaded.call(a, b)), np.asarray(jax.jit(f)(a, b)))

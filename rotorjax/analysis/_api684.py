@@ -18,13 +18,12 @@ from __future__ import annotations
 
 import dataclasses
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 import optimistix as optx
 
-from .. import _validation as v
+from .. import _programs, _validation as v
 from ..system._base import AbstractSystem
 from ._response import node_kinds
 from ._stability import _mac, linear_stability, whirl_index
@@ -148,7 +147,7 @@ class Level1Result:
         }
 
 
-@eqx.filter_jit
+@_programs.jit
 def _spectra(jac, cols, rows, qs):
     """Eigen-decompositions of J + B·[[0, −Q], [Q, 0]]·C for every Q in `qs`."""
     kq = jnp.asarray([[0.0, -1.0], [1.0, 0.0]], jac.dtype)

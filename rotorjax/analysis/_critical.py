@@ -10,7 +10,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array
 
-from .. import _validation as v
+from .. import _programs, _validation as v
 from ..bearing._linear import LinearBearing
 from ..system._base import AbstractSystem
 from ._equilibrium import equilibrium_branch
@@ -99,7 +99,7 @@ def bearing_curves(system: AbstractSystem, omegas) -> BearingCurves:
     return BearingCurves(omegas=omegas, stiffness=k, damping=c)
 
 
-@eqx.filter_jit
+@_programs.jit
 def _curves(system, qs, omegas):
     def one(q, om):
         ks, cs = [], []
@@ -202,7 +202,7 @@ def undamped_critical_speed_map(
     )
 
 
-@eqx.filter_jit
+@_programs.jit
 def _ucs_frequencies(j0, dj, ks, n_modes):
     def one(k):
         lam = jnp.linalg.eigvals(j0 + k * dj)

@@ -12,7 +12,7 @@ import lineax as lx
 import optimistix as optx
 from jaxtyping import Array, Float
 
-from .. import _validation as v
+from .. import _programs, _validation as v
 from .._compat import implicit_root
 from .._results import EquilibriumError, Status
 from ..bearing._base import Scalar
@@ -45,7 +45,7 @@ def equilibrium_guess(system: AbstractSystem, omega):
     return _equilibrium_guess(system.unchecked(), omega)
 
 
-@eqx.filter_jit
+@_programs.jit
 def _equilibrium_guess(system, omega):
     positions = []
     internal = []  # the own states (tilting pads) of each bearing that has them, in q's order
@@ -134,7 +134,7 @@ def _finite_or_zero(x):
     return jax.lax.stop_gradient(jnp.where(jnp.isfinite(x), x, 0.0))
 
 
-@eqx.filter_jit
+@_programs.jit
 def _solve(system, omega, q0, solver, max_steps):
     """One Newton solve from `q0`. Returns `(q, residual, steps, ok, inside)`; `q` is the last
     iterate whether or not it converged, differentiable (implicitly) only where `ok`: elsewhere
@@ -282,7 +282,7 @@ def _restart(system, omega, q, needed):
     return start
 
 
-@eqx.filter_jit
+@_programs.jit
 def _branch(system, omegas, q0, solver, max_steps):
     """Natural continuation along `omegas`. A speed whose solve failed (no equilibrium inside the
     clearance, e.g. a heavily loaded journal at a very low speed, or Newton not converged) does not

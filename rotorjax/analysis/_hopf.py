@@ -28,7 +28,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array
 
-from .. import _validation as v
+from .. import _programs, _validation as v
 from .._results import HopfError, message, messages_by_code
 from .._validation import is_concrete
 from ..bearing._base import Scalar
@@ -216,7 +216,7 @@ def hopf(
     return _hopf_core(system, th, route, throw)
 
 
-@eqx.filter_jit
+@_programs.jit
 def _hopf_core(system, th, route, throw):
     om = th.omega_th
     found = th.found

@@ -54,6 +54,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Complex, Float, Int
 
+from .. import _programs
 from .._results import HopfError, Status, message, messages_by_code, messages_for
 from .._validation import is_concrete
 from ._kinematic import check_pairs, left_eigenvector, shifted_solve
@@ -295,7 +296,7 @@ def _guess_or_pair(eigen_guess, eigenpair):
     return (eigen_guess, False) if eigenpair is None else (eigenpair, True)
 
 
-@eqx.filter_jit
+@_programs.jit
 def _pair_core(J, omega0, eigen_guess, newton_steps, axis_tol, sep_tol, exact=False, pairs=None):
     """`critical_eigenpair` without the raising; returns (pair, relative residual). `exact`:
     `eigen_guess` is an exact pair with its own derivatives (no stop_gradient, no Newton).
@@ -576,7 +577,7 @@ def hopf_coefficients(
     return _enforce(result, result.status, eigenvalues, residual, throw)
 
 
-@eqx.filter_jit
+@_programs.jit
 def _route1_core(
     f,
     x0,
@@ -830,7 +831,7 @@ def hopf_coefficients_hassard(
     return _enforce(result, result.status, eigenvalues, residual, throw)
 
 
-@eqx.filter_jit
+@_programs.jit
 def _route2_core(f, x0, args, omega0, pivot, newton_steps, axis_tol, sep_tol):
     _check_output(f, x0, args)
     n = x0.shape[0]

@@ -26,7 +26,7 @@ import numpy as np
 import optimistix as optx
 from jaxtyping import Array
 
-from .. import _validation as v
+from .. import _programs, _validation as v
 from .._results import EquilibriumError, Status
 from ..system._base import AbstractSystem
 from ..system._excitation import Unbalance
@@ -283,7 +283,7 @@ def _ellipse(xh, yh):
     return mf + mb, jnp.abs(mf - mb), jnp.mod(tilt, jnp.pi), mf >= mb
 
 
-@eqx.filter_jit
+@_programs.jit
 def _response_core(system, speeds, b_unit, readout, xy):
     """One program: the equilibrium and J at every speed (vmapped), then the complex solves."""
     plain = system.unchecked()

@@ -23,7 +23,7 @@ import numpy as np
 import optimistix as optx
 from jaxtyping import Array, Bool, Float, Int
 
-from .. import _validation as v
+from .. import _programs, _validation as v
 from .._results import SimulationError, Status, message, messages_for
 from ..system._base import AbstractSystem
 from ..system._excitation import AbstractSpeedProfile, ConstantSpeed
@@ -218,7 +218,7 @@ def _rhs_evaluations(solver, num_steps, steady: bool):
     return 2 + (1 if fsal else 0) + (1 if steady else 0) + per_step * num_steps
 
 
-@eqx.filter_jit
+@_programs.jit
 def _solve(
     system,
     omega,

@@ -8,7 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array
 
-from .. import _validation as v
+from .. import _programs, _validation as v
 from ..bearing._base import Scalar
 from ..system._base import AbstractSystem
 from ._equilibrium import EquilibriumResult, equilibrium, equilibrium_branch
@@ -131,7 +131,7 @@ def linear_stability(system: AbstractSystem, omega, *, equilibrium_result=None) 
     return StabilityResult(equilibrium=eq, jacobian=jac, modes=modes)
 
 
-@eqx.filter_jit
+@_programs.jit
 def _jacobian_modes(system, q, omega):
     """J and its modes as one compiled program (run eagerly, each operation is a program of its
     own). The caller checks that `q` lies inside the clearance; the bearings' own check would be

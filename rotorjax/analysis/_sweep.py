@@ -59,6 +59,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, PartitionSpec
 
+from .. import _programs
 from .._compat import lineax_ignores_sharding as _lineax_ignores_sharding
 from .._results import Status, ThresholdError, message
 from .._validation import collected_checks, first_failure
@@ -132,7 +133,7 @@ def _point(system: AbstractSystem, omega_range, n_scan, max_whirl_ratio, route):
 _AXIS = "points"
 
 
-@eqx.filter_jit
+@_programs.jit
 def _chunk(make_system, params, ranges, n_scan, max_whirl_ratio, route, mesh=None):
     """One chunk, vmapped (and, with a `mesh`, laid over its devices by `shard_map`); compiled
     once per (make_system, chunk size, settings, mesh). The non-array parts of the output (the

@@ -10,7 +10,7 @@ import numpy as np
 import optimistix as optx
 from jaxtyping import Array
 
-from .. import _validation as v
+from .. import _programs, _validation as v
 from .._results import Status, ThresholdError, message, messages_for
 from ..bearing._base import Scalar
 from ..system._base import AbstractSystem
@@ -126,7 +126,7 @@ def _relative_residual(system, u, scale, om_ref, c):
     return jnp.maximum(jnp.max(jnp.abs(system.force_residual(q, om))), eig)
 
 
-@eqx.filter_jit
+@_programs.jit
 def _threshold(system, lo, hi, n_scan, eq_solver, solver, max_steps, max_whirl_ratio):
     idx = system.index
     disp = idx.displacements

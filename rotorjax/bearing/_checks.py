@@ -106,7 +106,7 @@ def sanity_warnings(
                 f"oil temperature rise {delta_t:.3g} K > {delta_t_limit:g} K",
             )
         )
-    ld = float(bearing.slenderness)
+    ld = float(bearing.length) / (2 * float(bearing.radius))  # L/D, on the host
     lo, hi = SLENDERNESS_RANGE
     if not lo <= ld <= hi:
         out.append(

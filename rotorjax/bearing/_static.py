@@ -10,7 +10,7 @@ import jax.numpy as jnp
 import optimistix as optx
 from jaxtyping import Array, Float
 
-from .. import _validation as v
+from .. import _programs, _validation as v
 from .._results import EquilibriumError, Status
 from ._base import AbstractBearing, Scalar, eccentricity, film_bearing, without_shell_check
 from ._fdm import AbstractReynoldsBearing, PressureField
@@ -163,15 +163,14 @@ def static_solution(
     residual when the solve does not converge.
     """
     film_bearing(bearing, "static_solution")
-    load = jnp.asarray(load, dtype=jnp.result_type(float))
+    load = v.asarray(load, jnp.result_type(float))
     if load.ndim == 0:
         load = v.positive("load", load)
         wvec = jnp.stack([jnp.zeros_like(load), -load])
     else:
-        wvec = v.check(
-            "load", load, ~(jnp.linalg.norm(load) > 0), "the load vector must be non-zero"
-        )
-    omega = v.positive("omega", jnp.asarray(omega, dtype=wvec.dtype))
+        w, xp = v.host(load)
+        wvec = v.check("load", load, ~(xp.linalg.norm(w) > 0), "the load vector must be non-zero")
+    omega = v.positive("omega", v.asarray(omega, wvec.dtype))
     if solver is None:
         solver = optx.LevenbergMarquardt(rtol=1e-12, atol=1e-12)
     out, ok = bearing._static_result(wvec, omega, solver, max_steps)
@@ -179,7 +178,7 @@ def static_solution(
         x = v.check(
             "static_solution",
             out.x,
-            ~ok,
+            ~v.host(ok)[0],
             f"the equilibrium solve did not converge (omega = {v.fmt_value(omega)} rad/s, last residual "
             f"|F + W|/|W| = {v.fmt_value(out.residual)}); "
             + v.failure_cause(
@@ -269,7 +268,7 @@ def _short_performance(bearing, x, y, omega, fx, fy):
     return friction, 0.5 * u * length * (c + e), u * length * e
 
 
-@eqx.filter_jit
+@_programs.jit
 def _static_core(bearing, wvec, omega, solver, max_steps):
     bearing = without_shell_check(bearing)  # the position lies inside the shell by construction
     c = bearing.clearance

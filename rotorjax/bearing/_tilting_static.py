@@ -11,7 +11,7 @@ import numpy as np
 import optimistix as optx
 from jaxtyping import Array, Float
 
-from .. import _validation as v
+from .. import _programs, _validation as v
 from ._base import without_shell_check
 from ._static import DynamicCoefficients, ocvirk_start, static_report
 from ._tilting_pad import TiltingPadBearing, _radial_offset, _tangential_bounds
@@ -185,7 +185,7 @@ def _solve(bearing, wvec, omega, solver, max_steps):
     return e * bearing.clearance, s, res, steps, ok
 
 
-@eqx.filter_jit
+@_programs.jit
 def _static_state(bearing, wvec, omega, max_steps):
     solver = optx.LevenbergMarquardt(rtol=1e-12, atol=1e-12)
     r, s, _, _, ok = _solve(bearing, wvec, omega, solver, max_steps)
@@ -230,7 +230,7 @@ def full_coefficients(bearing: TiltingPadBearing, x, y, pad_states, omega):
     return TiltingPadCoefficients(K=k, C=cmat, M=jnp.diag(mass), dofs=tuple(names))
 
 
-@eqx.filter_jit
+@_programs.jit
 def tilting_pad_static_core(bearing, wvec, omega, solver, max_steps):
     bearing = without_shell_check(bearing)
     r, s, res, steps, ok = _solve(bearing, wvec, omega, solver, max_steps)

@@ -260,10 +260,16 @@ def performance(
     """The JSON document of `rotorjax bearing --json` (units in the key names). The friction,
     flow and load figures sit at the top level beside `warnings`, a list of `{code, message}`
     (`rotorjax.bearing.sanity_warnings`; needs `bearing`)."""
+    import jax
+    import numpy as np
+
     from .. import __version__
     from ..bearing import _checks
 
-    kbar, cbar = result.coefficients.normalised(op.load, op.omega, spec.clearance)
+    # On the host: each eager jnp product would be a program of its own.
+    kbar, cbar = jax.tree_util.tree_map(np.asarray, result.coefficients).normalised(
+        op.load, op.omega, spec.clearance
+    )
     p_max = None if result.p_max is None else float(result.p_max)
     warnings = []
     grooves = []

@@ -41,6 +41,7 @@ import jax.numpy as jnp
 import numpy as np
 import optimistix as optx
 
+from .. import _programs
 from .._compat import minimiser_aux, minimiser_terminated, minimiser_value
 from ..system._base import AbstractSystem
 from ._parameters import DesignParameter, as_parameter
@@ -162,7 +163,7 @@ def _merit(z, args):
     return jnp.where(ok, _merit_of(problem, safe, lam, rho), jnp.inf), vals
 
 
-@eqx.filter_jit
+@_programs.jit
 def _step(solver, y, args, state):
     y, state, _ = solver.step(_merit, y, args, {}, state, frozenset())
     return y, state

@@ -25,6 +25,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ... import _programs
 from ._harmonic_balance import (
     DEFAULT_HARMONICS,
     DEFAULT_NEWTON_TOL,
@@ -217,7 +218,7 @@ def _one_branch(hopf, lo, hi, first_amplitude, wall_limit, cfg, budget, max_poin
     )
 
 
-@eqx.filter_jit
+@_programs.jit
 def _branches(hopf, lo, hi, first_amplitude, wall_limit, cfg, budget, max_points):
     return eqx.filter_vmap(
         lambda h, a, b: _one_branch(h, a, b, first_amplitude, wall_limit, cfg, budget, max_points)

@@ -57,6 +57,7 @@ import jax.numpy as jnp
 import numpy as np
 import optimistix as optx
 
+from ... import _programs
 from ...system._base import AbstractSystem
 from ._orbit import (
     COLLAPSE_AMPLITUDE,
@@ -196,7 +197,7 @@ def _unpack(y, H, n):
     return y[: (2 * H + 1) * n].reshape(2 * H + 1, n), y[(2 * H + 1) * n]
 
 
-@eqx.filter_jit
+@_programs.jit
 def hb_solve(problem, omega, C0, w0, C_ref, omega_ref, cfg: HBConfig):
     """Newton (optimistix) on the balance and the phase condition at fixed Ω."""
     H, n = cfg.n_harmonics, C0.shape[1]
@@ -367,7 +368,7 @@ def _dense(problem, C, T):
 _dense_jit = eqx.filter_jit(_dense)
 
 
-@eqx.filter_jit
+@_programs.jit
 def truncation_error(problem, C, w, omega, omega_ref, n_time):
     """Largest entry of the 2H-harmonic residual at the H-harmonic solution, relative to the
     largest coefficient (module docstring)."""
@@ -378,7 +379,7 @@ def truncation_error(problem, C, w, omega, omega_ref, n_time):
     return jnp.max(jnp.abs(r)) / jnp.maximum(jnp.max(jnp.abs(C[1:])), 1e-300)
 
 
-@eqx.filter_jit
+@_programs.jit
 def _hill_multipliers(problem, C, w, omega, omega_ref, n_time):
     H, n = (C.shape[0] - 1) // 2, C.shape[1]
     A = hill_matrix(C, w, omega, problem, omega_ref, n_time)

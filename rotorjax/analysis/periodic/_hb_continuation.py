@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import warnings
 
-import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 import optimistix as optx
 
+from ... import _programs
 from ._events import _branch, refine_fold
 from ._harmonic_balance import (
     HBConfig,
@@ -38,7 +38,7 @@ from ._orbit import (
 from ._steps import STEP_CONTROL, StepControl
 
 
-@eqx.filter_jit
+@_programs.jit
 def hb_arclength(problem, Z_pred, tangent, C_prev, ref, cfg: HBConfig):
     """Newton on (c, w, p): the balance at Ω(p), the phase against C_prev and the arclength.
 

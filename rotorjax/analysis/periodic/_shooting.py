@@ -42,6 +42,7 @@ import jax.numpy as jnp
 import numpy as np
 import optimistix as optx
 
+from ... import _programs
 from ...system._base import AbstractSystem
 from ._orbit import (
     DEFAULT_N_SAVE,
@@ -123,7 +124,7 @@ def _solve_fixed(problem, omega, U0, T_ref, cfg):
     return y[:-2].reshape(m, n), y[-2] * T_ref, ok, res, steps
 
 
-@eqx.filter_jit
+@_programs.jit
 def _solve_arclength(problem, Y_pred, tangent, weights, U_prev, omega_prev, ref, cfg):
     """Newton on (U, τ, p), with Ω = Ω_ref + p·Ω_scale and T = τ·T_ref, and the pseudo-arclength
     condition ⟨Y − Y_pred, t⟩_w = 0; phase reference the previous orbit."""
@@ -154,7 +155,7 @@ def _solve_arclength(problem, Y_pred, tangent, weights, U_prev, omega_prev, ref,
     return y, ok, res, sol.stats["num_steps"]
 
 
-@eqx.filter_jit
+@_programs.jit
 def _analyse(problem, U, T, omega, cfg, n_save):
     """Monodromy (scaled coordinates) by `jax.jacfwd` through each segment, and the orbit sampled
     at `n_save` times per period."""
