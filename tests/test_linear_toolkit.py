@@ -455,3 +455,26 @@ def test_level2_on_the_film_rotor(film_jeffcott):
     assert api684_level2(film_jeffcott, 400.0).passes
     above = api684_level2(film_jeffcott, 900.0)
     assert not above.passes and float(np.min(above.log_decrement)) < 0
+
+
+def test_repeated_eigenvalues_resolve_into_circular_modes():
+    """An isotropic rotor at Q = 0 has each forward mode and its backward twin at one eigenvalue,
+    and LAPACK may return any basis of their plane. Whatever the basis (here the pair mixed by a
+    unitary 2×2), `_circular_pairs` gives the forward and the backward circular mode: whirl
+    index +1 and −1 at the node and journals."""
+    from rotorjax.analysis._api684 import _circular_pairs, _stations
+    from rotorjax.analysis._stability import whirl_index
+
+    sys_ = _jeffcott_linear()
+    st = linear_stability(sys_, 300.0)
+    lam, vec = (np.asarray(a) for a in jnp.linalg.eig(st.jacobian))
+    i = int(np.argmin(np.where(lam.imag > 0, lam.imag, np.inf)))
+    pair = np.flatnonzero(np.abs(lam - lam[i]) < 1e-7 * np.abs(lam).max())
+    assert len(pair) == 2
+    u = np.asarray([[np.cos(0.3), -np.sin(0.3) * 1j], [np.sin(0.3) * 1j, np.cos(0.3)]])
+    mixed = vec.copy()
+    mixed[:, pair] = vec[:, pair] @ u
+    xs, ys = _stations(sys_, 0)
+    assert np.all(np.abs(whirl_index(mixed[:, pair], xs, ys)) < 0.99)  # the mix is elliptical
+    out = _circular_pairs(sys_, 0, lam, mixed)
+    np.testing.assert_allclose(whirl_index(out[:, pair], xs, ys), [1.0, -1.0], atol=1e-8)

@@ -220,18 +220,23 @@ def api684_level1(
     rows[0, ns[0]] = rows[1, ns[2]] = 1.0
     rows = jnp.asarray(rows, jac.dtype)
     lam0, vec0 = (np.asarray(a) for a in jnp.linalg.eig(jac))
+
+    def resolve(lam, vec):
+        return _circular_pairs(system, node, lam, vec)
+
+    vec0 = resolve(lam0, vec0)
     j = _first_forward_mode(system, node, lam0, vec0, max_frequency)
     if q_a is not None:
         qs = np.linspace(0.0, q_max_factor * q_a, int(n_points))
         if not np.any(np.isclose(qs, q_a)):
             qs = np.sort(np.append(qs, q_a))
-        track = _track(jac, cols, rows, qs, vec0[:, j])
+        track = _track(jac, cols, rows, qs, vec0[:, j], resolve)
     else:
         # no Q_A: from the mode's modal stiffness M·ω² upwards until δ crosses 0
         q_hi = float(system.rotor_mass()) * float(lam0[j].imag) ** 2
         for _ in range(UNSCALED_EXPANSIONS):
             qs = np.linspace(0.0, q_hi, int(n_points))
-            track = _track(jac, cols, rows, qs, vec0[:, j])
+            track = _track(jac, cols, rows, qs, vec0[:, j], resolve)
             if np.any(_log_decrement(track) <= 0):
                 break
             q_hi *= 4.0
@@ -266,12 +271,57 @@ def _log_decrement(lam):
     return -2 * np.pi * lam.real / np.abs(lam.imag)
 
 
-def _first_forward_mode(system, node, lam, vec, max_frequency) -> int:
-    """The column of the first forward mode at Q = 0 (see `api684_level1`)."""
+def _stations(system, node):
+    """The x and y state indices of `node` and of every journal: where whirl is judged."""
     idx = system.index
     ns = idx.node(node)
     xs = [int(ns[0])] + [int(idx.journal(k)[0]) for k in range(len(system.bearings))]
     ys = [int(ns[2])] + [int(idx.journal(k)[2]) for k in range(len(system.bearings))]
+    return xs, ys
+
+
+def _circular_pairs(system, node, lam, vec):
+    """`vec` with every repeated eigenvalue's eigenvectors turned into the forward and the
+    backward circular mode of their plane.
+
+    An isotropic rotor at Q = 0 has each forward mode and its backward twin at the same
+    eigenvalue, and LAPACK returns any basis of that plane: a vector part forward and part
+    backward, whose whirl index says little and which the Q sweep (which splits the pair) may
+    follow into either branch. In the plane spanned by V, the whirl index of V·c is the Rayleigh
+    quotient of the 2×2 pencil (V^H P V, V^H D V), P the signed orbit area rate at the stations
+    and D their mean squared amplitude: its eigenvectors are the circular modes (index ±1)."""
+    xs, ys = _stations(system, node)
+    n = vec.shape[0]
+    p = np.zeros((n, n), complex)
+    d = np.zeros((n, n))
+    for x, y in zip(xs, ys):
+        p[x, y] += 0.5j  # w^H P w = -Σ Im(conj(x̂)·ŷ)
+        p[y, x] -= 0.5j
+        d[x, x] += 0.5
+        d[y, y] += 0.5
+    out = vec.copy()
+    tol = 1e-7 * (np.abs(lam).max() + 1.0)
+    done = np.zeros(len(lam), bool)
+    for i in range(len(lam)):
+        group = np.flatnonzero(~done & (np.abs(lam - lam[i]) < tol))
+        done[group] = True
+        if len(group) != 2:
+            continue
+        v_ = vec[:, group]
+        dr = v_.conj().T @ d @ v_
+        if np.linalg.cond(dr) > 1e8:  # the stations do not see this plane
+            continue
+        mu, c = np.linalg.eig(np.linalg.solve(dr, v_.conj().T @ p @ v_))
+        w = v_ @ c[:, np.argsort(-mu.real)]
+        out[:, group] = w / np.linalg.norm(w, axis=0)
+    return out
+
+
+def _first_forward_mode(system, node, lam, vec, max_frequency) -> int:
+    """The column of the first forward mode at Q = 0 (see `api684_level1`)."""
+    idx = system.index
+    ns = idx.node(node)
+    xs, ys = _stations(system, node)
     fwd = whirl_index(np.asarray(vec), xs, ys)
     tol = 1e-9 * (np.abs(lam).max() + 1.0)
     # participation at the node: its orbit against the largest of any rotor node
@@ -290,15 +340,17 @@ def _first_forward_mode(system, node, lam, vec, max_frequency) -> int:
     return int(np.flatnonzero(cand)[np.argmin(lam.imag[cand])])
 
 
-def _track(jac, cols, rows, qs, start_vec):
-    """The eigenvalue of the mode `start_vec` (at Q = 0) at every Q of `qs`, followed by MAC."""
+def _track(jac, cols, rows, qs, start_vec, resolve):
+    """The eigenvalue of the mode `start_vec` (at Q = 0) at every Q of `qs`, followed by MAC;
+    `resolve(lam, vec)` fixes the basis of repeated eigenvalues (`_circular_pairs`)."""
     lam, vec = (np.asarray(a) for a in _spectra(jac, cols, rows, jnp.asarray(qs, jac.dtype)))
     out, ref = [], start_vec
     for s in range(len(qs)):
-        m = np.asarray(_mac(jnp.asarray(ref[:, None]), jnp.asarray(vec[s])))[0]
+        vs = resolve(lam[s], vec[s])
+        m = np.asarray(_mac(jnp.asarray(ref[:, None]), jnp.asarray(vs)))[0]
         k = int(np.argmax(np.where(lam[s].imag > 0, m, -1.0)))
         out.append(lam[s, k])
-        ref = vec[s][:, k]
+        ref = vs[:, k]
     return np.asarray(out)
 
 
