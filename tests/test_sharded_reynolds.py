@@ -16,6 +16,7 @@ import sys
 
 import numpy as np
 import pytest
+from _sweep_spy import CHUNK_SPY
 
 from rotorjax.analysis._threshold import FOUND
 
@@ -27,18 +28,9 @@ if threads != "default":
     rj.configure_cpu(threads=int(threads))
 import jax
 jax.config.update("jax_enable_x64", True)
-import equinox as eqx, jax.numpy as jnp, numpy as np
-import rotorjax.analysis._sweep as _sweep
+import jax.numpy as jnp, numpy as np
 from rotorjax.analysis import sweep
-
-chunk, spread = _sweep._chunk, []
-
-def spy(*args, **kw):  # the number of devices each chunk's outputs lie on
-    out = chunk(*args, **kw)
-    spread.append(len(jax.tree_util.tree_leaves(eqx.filter(out, eqx.is_array))[0].sharding.device_set))
-    return out
-
-_sweep._chunk = spy
+# CHUNK_SPY
 
 def lemon(point):
     return rj.presets.jeffcott_from_groups(
@@ -59,7 +51,7 @@ out = {"n_devices": len(devs), "pool_threads": sum(x == "tf_XLAEigen" for x in n
 for k in ("omega_th", "omega0", "re_c1", "l1", "mu2", "status"):
     out[k] = [np.asarray(getattr(r, k)).tolist() for r in [ref] + runs]
 print("RESULT " + json.dumps(out))
-"""
+""".replace("# CHUNK_SPY\n", CHUNK_SPY)
 
 
 @pytest.mark.slow

@@ -7,6 +7,7 @@ import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from _sweep_spy import CHUNK_SPY
 
 import rotorjax as rj
 import rotorjax.plot  # noqa: F401
@@ -140,20 +141,11 @@ from rotorjax._xla import apply_fast_compile_flags, apply_safe_cpu_flags
 apply_safe_cpu_flags(); apply_fast_compile_flags()
 import jax
 jax.config.update("jax_enable_x64", True)
-import equinox as eqx, jax.numpy as jnp, numpy as np
+import jax.numpy as jnp, numpy as np
 import rotorjax as rj
-import rotorjax.analysis._sweep as _sweep
 from rotorjax.analysis import sweep
 from rotorjax.bearing import ShortBearing
-
-chunk, spread = _sweep._chunk, []
-
-def spy(*args, **kw):  # the number of devices each chunk's outputs lie on
-    out = chunk(*args, **kw)
-    spread.append(len(jax.tree_util.tree_leaves(eqx.filter(out, eqx.is_array))[0].sharding.device_set))
-    return out
-
-_sweep._chunk = spy
+# CHUNK_SPY
 
 def make(point):
     return rj.presets.jeffcott_from_groups(
@@ -174,7 +166,7 @@ out = {"n_devices": len(devs), "sharded_on": sharded_on}
 for k in ("omega_th", "omega0", "re_c1", "l1", "mu2", "omega_bar_th", "sommerfeld_o", "status"):
     out[k] = [np.asarray(getattr(a, k)).tolist(), np.asarray(getattr(b, k)).tolist()]
 print("RESULT " + json.dumps(out))
-"""
+""".replace("# CHUNK_SPY\n", CHUNK_SPY)
 
 
 @pytest.mark.slow
