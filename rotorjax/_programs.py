@@ -49,7 +49,7 @@ STATS = {"loaded": 0, "exported": 0, "plain": 0}
 """Calls served by a loaded program, by a program exported in this process, and by plain
 `filter_jit` while a store is set (for tests and benchmarks)."""
 
-_KEYED_PACKAGES = ("rotorjax", "equinox", "optimistix", "lineax", "diffrax", "jax", "jaxlib")
+_VERSIONED = ("jax", "jaxlib", "equinox", "optimistix", "lineax", "diffrax", "numpy")
 _TRUSTED_MODULES = re.compile(
     r"^(rotorjax|equinox|optimistix|lineax|diffrax|jax|jaxlib|jaxtyping|numpy|ml_dtypes|builtins"
     r"|collections|enum|functools|operator|math|copyreg|types|dataclasses)(\.|$)"
@@ -74,22 +74,6 @@ class _Slot:
         self.i = i
 
 
-class _Spec:
-    """An array input as the key sees it: shape, dtype, weak type."""
-
-    def __init__(self, x):
-        self.shape = tuple(x.shape)
-        self.dtype = str(x.dtype)
-        self.weak = bool(getattr(x, "weak_type", False))
-
-    def __reduce__(self):
-        return (_spec_tuple, (self.shape, self.dtype, self.weak))
-
-
-def _spec_tuple(*fields):
-    return fields
-
-
 class _KeyPickler(pickle.Pickler):
     """Pickles a call's static inputs, refusing code from outside the keyed packages."""
 
@@ -111,7 +95,7 @@ def _env_key() -> bytes:
         for p in sorted(root.rglob("*.py")):
             h.update(str(p.relative_to(root)).encode())
             h.update(p.read_bytes())
-        for name in ("jax", "jaxlib", "equinox", "optimistix", "lineax", "diffrax", "numpy"):
+        for name in _VERSIONED:
             try:
                 h.update(f"{name}={importlib.metadata.version(name)}".encode())
             except importlib.metadata.PackageNotFoundError:
@@ -129,8 +113,12 @@ def _env_key() -> bytes:
 
 def _key(fn, args, kwargs) -> str | None:
     """The store key of a call, or None when it cannot be keyed safely."""
+
+    def spec(x):  # an array input as the key sees it
+        return (tuple(x.shape), str(x.dtype), bool(getattr(x, "weak_type", False)))
+
     tree = jax.tree_util.tree_map(
-        lambda x: _Spec(x) if eqx.is_array(x) else x, (args, kwargs), is_leaf=eqx.is_array
+        lambda x: spec(x) if eqx.is_array(x) else x, (args, kwargs), is_leaf=eqx.is_array
     )
     buf = io.BytesIO()
     try:

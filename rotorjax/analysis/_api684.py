@@ -291,14 +291,6 @@ def _circular_pairs(system, node, lam, vec):
     quotient of the 2×2 pencil (V^H P V, V^H D V), P the signed orbit area rate at the stations
     and D their mean squared amplitude: its eigenvectors are the circular modes (index ±1)."""
     xs, ys = _stations(system, node)
-    n = vec.shape[0]
-    p = np.zeros((n, n), complex)
-    d = np.zeros((n, n))
-    for x, y in zip(xs, ys):
-        p[x, y] += 0.5j  # w^H P w = -Σ Im(conj(x̂)·ŷ)
-        p[y, x] -= 0.5j
-        d[x, x] += 0.5
-        d[y, y] += 0.5
     out = vec.copy()
     tol = 1e-7 * (np.abs(lam).max() + 1.0)
     done = np.zeros(len(lam), bool)
@@ -308,10 +300,12 @@ def _circular_pairs(system, node, lam, vec):
         if len(group) != 2:
             continue
         v_ = vec[:, group]
-        dr = v_.conj().T @ d @ v_
+        x, y = v_[xs], v_[ys]
+        pr = 0.5j * (x.conj().T @ y - y.conj().T @ x)  # c^H pr c = -Σ Im(conj(x̂)·ŷ)
+        dr = 0.5 * (x.conj().T @ x + y.conj().T @ y)
         if np.linalg.cond(dr) > 1e8:  # the stations do not see this plane
             continue
-        mu, c = np.linalg.eig(np.linalg.solve(dr, v_.conj().T @ p @ v_))
+        mu, c = np.linalg.eig(np.linalg.solve(dr, pr))
         w = v_ @ c[:, np.argsort(-mu.real)]
         out[:, group] = w / np.linalg.norm(w, axis=0)
     return out
