@@ -7,8 +7,10 @@ configure their own processes with the functions below.
 
 from __future__ import annotations
 
+import importlib.metadata
 import operator
 import os
+import re
 
 SAFE_CPU_FLAGS = (
     "--xla_cpu_enable_concurrency_optimized_scheduler=false --xla_cpu_multi_thread_eigen=false"
@@ -33,11 +35,33 @@ that no thread is free to run, and the process stalls, idle. With one pool threa
 runs its whole batch inline, so it never waits. Applied with `setdefault`: a user who sets
 `NPROC` keeps their value."""
 
-FAST_COMPILE_FLAGS = "--xla_backend_optimization_level=1 --xla_llvm_disable_expensive_passes=true"
-"""LLVM's most expensive passes dominate the compile time of a Hopf analysis on the CPU, and these
-flags cut it about 3.5× for the same run time (benchmarks/README.md). A single jitted bearing
-force is ~30% slower with them, so the bearing benchmarks run with XLA's defaults. The CLI and
-the tests apply them; where `XLA_FLAGS` already sets either option, it is left alone."""
+_LLVM_FLAGS = "--xla_backend_optimization_level=1 --xla_llvm_disable_expensive_passes=true"
+_EMITTER_FLAG = "--xla_cpu_use_fusion_emitters=false"
+_EMITTER_FLAG_JAXLIB = ((0, 10),)
+"""The jaxlib releases (major, minor) whose XLA is known to accept `_EMITTER_FLAG`. XLA ends the
+process at its first computation on a flag it does not know, so the flag is only ever applied on
+these (`tests/test_xla_flags.py` fails on any other jaxlib, to have it checked there)."""
+
+
+def _jaxlib_release() -> tuple[int, ...] | None:
+    try:
+        version = importlib.metadata.version("jaxlib")
+    except importlib.metadata.PackageNotFoundError:
+        return None
+    parts = re.findall(r"\d+", version)[:2]
+    return tuple(int(x) for x in parts)
+
+
+FAST_COMPILE_FLAGS = _LLVM_FLAGS + (
+    " " + _EMITTER_FLAG if _jaxlib_release() in _EMITTER_FLAG_JAXLIB else ""
+)
+"""LLVM's most expensive passes dominate the compile time of a Hopf analysis on the CPU, and the
+first two flags cut it about 3.5× for the same run time (benchmarks/README.md). A single jitted
+bearing force is ~30% slower with them, so the bearing benchmarks run with XLA's defaults. The
+third has XLA's CPU backend emit its fusions with the long-standing LLVM IR emitters instead of
+the newer MLIR fusion emitters: a lemon-bore Hopf analysis then compiles in ~21% less time with
+the same run time and the same numbers (benchmarks/README.md). The CLI and the tests apply them;
+where `XLA_FLAGS` already sets one of these options, it is left alone."""
 
 
 def _append(flags: str) -> None:
@@ -57,7 +81,7 @@ def apply_safe_cpu_flags() -> None:
 
 
 def apply_fast_compile_flags() -> None:
-    """Append `FAST_COMPILE_FLAGS` to `XLA_FLAGS` unless either option is already set.
+    """Append `FAST_COMPILE_FLAGS` to `XLA_FLAGS` unless one of their options is already set.
     Effective only before the first JAX computation creates the CPU backend."""
     _append(FAST_COMPILE_FLAGS)
 
@@ -68,7 +92,7 @@ def configure_cpu(threads: int | None = None) -> None:
 
     Appends `FAST_COMPILE_FLAGS` (LLVM's expensive passes off: a Hopf analysis compiles ~3.5×
     faster, and a single bearing force runs ~30% slower) to the `XLA_FLAGS` environment
-    variable, unless either option is already set there; with `threads`, sets `NPROC`, which
+    variable, unless one of its options is already set there; with `threads`, sets `NPROC`, which
     XLA's CPU client reads to size its intra-op thread pool.
 
     **Call it before the first JAX computation.** XLA reads these variables once, when JAX

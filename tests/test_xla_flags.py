@@ -103,3 +103,19 @@ def test_configure_cpu_rejects_a_bad_thread_count(bad):
     with pytest.raises(ValueError, match="threads = .* is invalid"):
         rotorjax.configure_cpu(threads=bad)
     assert os.environ.get("NPROC") == nproc
+
+
+def test_fusion_emitter_flag_is_known_to_this_jaxlib():
+    """XLA ends the process at its first computation on a flag it does not know, so the fusion
+    emitter flag is applied only on the jaxlib releases listed in `_EMITTER_FLAG_JAXLIB`. On any
+    other jaxlib this fails: check there whether XLA still takes the flag (and whether it still
+    saves compile time), then list the release."""
+    from rotorjax import _xla
+
+    release = _xla._jaxlib_release()
+    assert release in _xla._EMITTER_FLAG_JAXLIB, (
+        f"jaxlib {release}: check {_xla._EMITTER_FLAG} on it and list it in _EMITTER_FLAG_JAXLIB"
+    )
+    assert _xla._EMITTER_FLAG in FAST_COMPILE_FLAGS.split()
+    script = "import jax, jax.numpy as jnp; print(float(jax.jit(lambda x: jnp.sin(x) + 1)(0.5)))"
+    assert float(_run(script, XLA_FLAGS=FAST_COMPILE_FLAGS)) == pytest.approx(1.479425538604203)
