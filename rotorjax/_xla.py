@@ -91,7 +91,8 @@ def configure_cpu(threads: int | None = None) -> None:
     number of intra-op threads.
 
     Appends `FAST_COMPILE_FLAGS` (LLVM's expensive passes off: a Hopf analysis compiles ~3.5×
-    faster, and a single bearing force runs ~30% slower) to the `XLA_FLAGS` environment
+    faster, and a single bearing force runs ~30% slower; on jaxlib 0.10 also XLA's LLVM IR
+    fusion emitters, ~21% less compile time again) to the `XLA_FLAGS` environment
     variable, unless one of its options is already set there; with `threads`, sets `NPROC`, which
     XLA's CPU client reads to size its intra-op thread pool.
 
