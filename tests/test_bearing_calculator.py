@@ -53,8 +53,75 @@ def test_overload_and_units_slip_are_warned(capsys):
         capsys, *PLAIN, *COARSE, "--load", "1e5", "--h-min-limit", "1e-6", "--p-max-limit", "1e9"
     )
     assert codes(doc) == {"eccentricity"}
+    # ... or as a fraction of c_b (75 µm): 0.01c = 0.75 µm passes the 5 µm film, 0.2c = 15 µm not.
+    doc = run_json(
+        capsys, *PLAIN, *COARSE, "--load", "1e5", "--h-min-limit", "0.01c", "--p-max-limit", "1e9"
+    )
+    assert codes(doc) == {"eccentricity"}
+    doc = run_json(capsys, *PLAIN, *COARSE, "--load", "1e5", "--h-min-limit", "0.2c")
+    assert "h_min" in codes(doc)
+    message = next(w["message"] for w in doc["warnings"] if w["code"] == "h_min")
+    assert "< the limit 15 µm" in message
     assert main(["bearing", "--h-min-limit", "-1"]) == 2
-    assert "--h-min-limit = -1.0 is invalid: must be a number > 0" in capsys.readouterr().err
+    assert "--h-min-limit = '-1' is invalid: must be a film [m] > 0" in capsys.readouterr().err
+    assert main(["bearing", "--h-min-limit", "1.5c"]) == 2
+    assert "a fraction of c_b must lie in (0, 1)" in capsys.readouterr().err
+
+
+class _Result:
+    """A stand-in `StaticResult` carrying the fields `sanity_warnings` reads, set to a healthy
+    design (ε 0.5, 30 µm film, 2 MPa, inlet flow above side flow, downward load)."""
+
+    def __init__(self, **kw):
+        self.eccentricity_ratio = 0.5
+        self.h_min = 30e-6
+        self.p_max = 2e6
+        self.flow_inlet = 2e-5
+        self.flow_side = 1e-5
+        self.load = (0.0, -5000.0)
+        self.pad_states = None
+        self.__dict__.update(kw)
+
+
+def test_each_warning_fires_on_its_own_condition():
+    """The checks one by one on a stand-in result (the solves behind real results are covered
+    above): a healthy design warns of nothing; each condition raises its own code alone, at the
+    documented limit."""
+    b = B.PlainBearing(radius=0.05, length=0.05, clearance=75e-6, viscosity=0.02, grid=(8, 32))
+    check = B.sanity_warnings
+
+    def only(result, **kw):
+        return {code for code, _ in check(b, result, **kw)}
+
+    assert only(_Result()) == set()
+    assert only(_Result(eccentricity_ratio=0.91)) == {"eccentricity"}
+    assert only(_Result(h_min=9e-6)) == {"h_min"}
+    assert only(_Result(h_min=9e-6), h_min_limit=8e-6) == set()
+    assert only(_Result(h_min=30e-6), h_min_ratio=0.5) == {"h_min"}  # 37.5 µm limit
+    assert only(_Result(h_min=30e-6), h_min_ratio=0.3) == set()  # 22.5 µm
+    assert only(_Result(p_max=5.1e6)) == {"p_max"}
+    assert only(_Result(p_max=5.1e6), p_max_limit=6e6) == set()
+    assert only(_Result(), delta_t=30.5) == {"temperature_rise"}
+    assert only(_Result(), delta_t=29.5) == set()
+    assert only(_Result(), delta_t=35.0, delta_t_limit=40.0) == set()
+    assert only(_Result(flow_side=3e-5)) == {"flow_balance"}
+    with pytest.raises(ValueError, match="give one of the two"):
+        check(b, _Result(), h_min_limit=1e-5, h_min_ratio=0.1)
+    with pytest.raises(ValueError, match=r"h_min_ratio = 1.5 is invalid: must be a fraction"):
+        check(b, _Result(), h_min_ratio=1.5)
+    text = dict(check(b, _Result(), delta_t=31.0))["temperature_rise"]
+    assert text == "oil temperature rise 31 K > 30 K"
+
+
+def test_vector_load_equals_the_scalar_form_and_is_shape_checked():
+    """static_solution(b, W) is the load (0, −W); a (Wx, Wy) of another shape is refused by name."""
+    b = B.PlainBearing(radius=0.05, length=0.05, clearance=75e-6, viscosity=0.02, grid=(8, 32))
+    omega = 6000 * 2 * math.pi / 60
+    scalar = B.static_solution(b, 5000.0, omega)
+    vector = B.static_solution(b, np.array([0.0, -5000.0]), omega)
+    np.testing.assert_allclose([vector.x, vector.y], [scalar.x, scalar.y], rtol=1e-12)
+    with pytest.raises(ValueError, match=r"load of shape \(3,\) is invalid: must be a scalar"):
+        B.static_solution(b, np.array([0.0, -5000.0, 1.0]), omega)
 
 
 def test_groove_in_the_load_zone(capsys):

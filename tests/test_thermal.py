@@ -72,6 +72,26 @@ def test_heat_balance_and_fixed_point(solved):
     assert t == pytest.approx(tk, abs=1e-6)
 
 
+def test_heat_balance_with_conduction(solved):
+    """κ = 0.6: the oil carries κP, the shell and journal conduct (1 − κ)P, the two sum to P
+    (to 1e-10), and the carried heat is the oil's ρc_p(Q − Q_s/2)ΔT at its own temperature. Less
+    heat in the oil runs the film cooler and so more viscous than the adiabatic one, with more
+    friction."""
+    oil, adiabatic = solved
+    r = thermal_solution(B, 5000.0, OMEGA, oil, 45.0, heat_fraction=0.6)
+    s = r.static
+    p = float(s.power_loss)
+    assert float(r.heat_carried) + float(r.heat_conducted) == pytest.approx(p, rel=1e-10)
+    assert float(r.heat_conducted) == pytest.approx(0.4 * p, rel=1e-10)
+    t = float(r.temperature_effective)
+    flow = float(s.flow_inlet) - 0.5 * float(s.flow_side)
+    carried = float(oil.density(t)) * oil.specific_heat * flow * float(r.temperature_rise)
+    assert carried == pytest.approx(0.6 * p, rel=1e-10)
+    assert t == pytest.approx(45.0 + 0.5 * float(r.temperature_rise), abs=1e-8)
+    assert 45.0 < t < float(adiabatic.temperature_effective)
+    assert p > float(adiabatic.static.power_loss)
+
+
 def test_derivative_against_central_difference(solved):
     oil, r = solved
 

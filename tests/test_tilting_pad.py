@@ -21,8 +21,10 @@ from rotorjax.bearing import (
     PartialArcBearing,
     TiltingPadBearing,
     coefficients,
+    sanity_warnings,
     static_solution,
 )
+from rotorjax.bearing._checks import unloaded_pads
 from rotorjax.system import JeffcottSystem
 
 R, L, C_B, MU = 0.05, 0.05, 100e-6, 0.02
@@ -259,6 +261,14 @@ def test_someya_tables(pads):
             )
             assert abs(float(r.eccentricity_ratio) - eps) < 0.025
             assert np.all(np.abs(rel) < tol)
+            # Preload keeps every pad loaded; without it the 4-pad bearing's two upper pads (pivots
+            # at 45° and 135°) carry no film, and the sanity check names each of them.
+            texts = [t for c, t in sanity_warnings(b, r) if c == "unloaded_pad"]
+            if m > 0:
+                assert texts == []
+            elif n == 4:
+                assert unloaded_pads(b, r).tolist() == [False, True, True, False]
+                assert [t.split(" (")[0] for t in texts] == ["pad 1", "pad 2"]
             worst[m] = max(worst.get(m, 0.0), float(np.max(np.abs(rel))))
     print(f"\nworst relative difference by preload: {worst}")
 

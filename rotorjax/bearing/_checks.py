@@ -55,6 +55,7 @@ def sanity_warnings(
     result,
     *,
     h_min_limit: float | None = None,
+    h_min_ratio: float | None = None,
     p_max_limit: float | None = None,
     delta_t: float | None = None,
     delta_t_limit: float = DELTA_T_LIMIT,
@@ -62,7 +63,8 @@ def sanity_warnings(
     """`[(code, message), …]` for a `StaticResult` of `bearing`, one per check that fails:
 
     - `eccentricity`: ε > 0.9;
-    - `h_min`: h_min below `h_min_limit` [m] (None: `H_MIN_LIMIT`, 10 µm);
+    - `h_min`: h_min below `h_min_limit` [m], or below `h_min_ratio`·c_b (the bearing's radial
+      clearance) when that is given instead (neither: `H_MIN_LIMIT`, 10 µm);
     - `p_max`: p_max above `p_max_limit` [Pa] (None: `P_MAX_LIMIT`, 5 MPa, white metal);
     - `temperature_rise`: `delta_t` [K], when given, above `delta_t_limit` (default 30 K);
     - `slenderness`: L/D outside 0.1–2;
@@ -81,7 +83,19 @@ def sanity_warnings(
                 f"eccentricity ratio {eps:.3f} > {EPSILON_LIMIT}: the film is nearly closed",
             )
         )
-    limit = H_MIN_LIMIT if h_min_limit is None else float(h_min_limit)
+    if h_min_limit is not None and h_min_ratio is not None:
+        raise ValueError(
+            f"h_min_limit = {h_min_limit!r} and h_min_ratio = {h_min_ratio!r}: give one of the two"
+        )
+    if h_min_ratio is not None:
+        ratio = float(h_min_ratio)
+        if not (math.isfinite(ratio) and 0 < ratio < 1):
+            raise ValueError(
+                f"h_min_ratio = {h_min_ratio!r} is invalid: must be a fraction of c_b in (0, 1)"
+            )
+        limit = ratio * float(bearing.clearance)
+    else:
+        limit = H_MIN_LIMIT if h_min_limit is None else float(h_min_limit)
     h_min = float(result.h_min)
     if h_min < limit:
         out.append(

@@ -168,6 +168,11 @@ def static_solution(
         load = v.positive("load", load)
         wvec = jnp.stack([jnp.zeros_like(load), -load])
     else:
+        if load.shape != (2,):
+            raise ValueError(
+                f"load of shape {tuple(load.shape)} is invalid: must be a scalar W [N] (acting "
+                "along −y) or a vector (Wx, Wy) of shape (2,)"
+            )
         w, xp = v.host(load)
         wvec = v.check("load", load, ~(xp.linalg.norm(w) > 0), "the load vector must be non-zero")
     omega = v.positive("omega", v.asarray(omega, wvec.dtype))

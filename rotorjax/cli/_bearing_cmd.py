@@ -164,8 +164,8 @@ def configure(parser) -> None:
         "--h-min-limit",
         dest="h_min_limit",
         metavar="M",
-        type=float,
-        help="warn below this minimum film [m] (default 10e-6)",
+        help="warn below this minimum film: metres (default 10e-6), or a fraction of the radial "
+        "clearance c_b with a trailing c (0.1c)",
     )
     w.add_argument(
         "--p-max-limit",
@@ -255,7 +255,15 @@ def _deg(angle):
 
 
 def performance(
-    spec, op, result, bearing=None, *, h_min_limit=None, p_max_limit=None, thermal=None
+    spec,
+    op,
+    result,
+    bearing=None,
+    *,
+    h_min_limit=None,
+    h_min_ratio=None,
+    p_max_limit=None,
+    thermal=None,
 ) -> dict:
     """The JSON document of `rotorjax bearing --json` (units in the key names). The friction,
     flow and load figures sit at the top level beside `warnings`, a list of `{code, message}`
@@ -281,6 +289,7 @@ def performance(
                 bearing,
                 result,
                 h_min_limit=h_min_limit,
+                h_min_ratio=h_min_ratio,
                 p_max_limit=p_max_limit,
                 delta_t=None if thermal is None else float(thermal.temperature_rise),
             )
@@ -402,9 +411,31 @@ def _limit(args, name, flag):
     return value
 
 
+def _h_min_limit(text):
+    """`--h-min-limit`: `(limit [m], None)`, or `(None, ratio)` for a fraction of c_b (`0.1c`)."""
+    if text is None:
+        return None, None
+    raw = text.strip().lower()
+    ratio = raw.endswith("c")
+    try:
+        value = float(raw[:-1] if ratio else raw)
+    except ValueError:
+        value = math.nan
+    if ratio and not (0 < value < 1):
+        raise _model.ModelError(
+            f"--h-min-limit = {text!r} is invalid: a fraction of c_b must lie in (0, 1), e.g. 0.1c"
+        )
+    if not ratio and not (math.isfinite(value) and value > 0):
+        raise _model.ModelError(
+            f"--h-min-limit = {text!r} is invalid: must be a film [m] > 0 (e.g. 10e-6) or a "
+            "fraction of c_b (e.g. 0.1c)"
+        )
+    return (None, value) if ratio else (value, None)
+
+
 def run(args) -> int:
     spec, op = spec_from_args(args)
-    _limit(args, "h_min_limit", "--h-min-limit")
+    h_min_limit, h_min_ratio = _h_min_limit(args.h_min_limit)
     _limit(args, "p_max_limit", "--p-max-limit")
     thermal = _thermal_args(args)
     with step("the bearing solve"):
@@ -420,7 +451,8 @@ def run(args) -> int:
             op,
             result,
             bearing,
-            h_min_limit=args.h_min_limit,
+            h_min_limit=h_min_limit,
+            h_min_ratio=h_min_ratio,
             p_max_limit=args.p_max_limit,
             thermal=th,
         )

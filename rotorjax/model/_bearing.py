@@ -194,7 +194,13 @@ class BearingSpec:
             arcs = ", ".join(f"{a:g}–{b:g}°" for a, b in self.pads)
             parts.append(f"pads {arcs}")
         if self.n_pads is not None:
-            where = "load on pad" if self.load_on_pad else "load between pads"
+            # The pivots are placed about θ = 270° (a downward load); the pad table gives each
+            # pivot's angle from the actual load line.
+            where = (
+                "a pivot at 270° (load on pad when the load acts downwards)"
+                if self.load_on_pad
+                else "a gap between pads at 270° (load between pads when the load acts downwards)"
+            )
             parts.append(
                 f"{self.n_pads} pads × {self.pad_arc:g}°, pivot at {self.pivot_offset:g} of the "
                 f"arc, {where}, pad {self.pad_mass:g} kg, I_p = {self.pad_inertia:g} kg·m²"
@@ -607,7 +613,7 @@ def resolve(*layers: Layer) -> tuple[BearingSpec, OperatingPoint]:
     if btype == "plain":
         raw, label = get("grooves", [])
         grooves = _number_list(
-            raw, label, "give groove angles in degrees, e.g. 90,270 (or '' for none)"
+            raw, label, "give groove angles in degrees, e.g. 0,180 (or '' for none)"
         )
         g = sorted(a % 360.0 for a in grooves)
         gaps = [b - a for a, b in zip(g, g[1:] + [g[0] + 360.0], strict=True)] if g else []
