@@ -5,7 +5,7 @@
   with its links into `docs/` made relative to the docs.
 - `ROTORJAX_DOCS_EXECUTE_ONLY=01_bearing.ipynb,...` executes only those notebooks (the others are
   rendered as stored, without outputs): the docs test builds the site this way, since executing
-  all eight takes about 10 minutes on two cores. Unset, every notebook is executed.
+  all nine takes about 10 minutes on two cores. Unset, every notebook is executed.
 """
 
 from __future__ import annotations

@@ -56,11 +56,11 @@ FAST_COMPILE_FLAGS = _LLVM_FLAGS + (
     " " + _EMITTER_FLAG if _jaxlib_release() in _EMITTER_FLAG_JAXLIB else ""
 )
 """LLVM's most expensive passes dominate the compile time of a Hopf analysis on the CPU, and the
-first two flags cut it about 3.5× for the same run time (benchmarks/README.md). A single jitted
-bearing force is ~30% slower with them, so the bearing benchmarks run with XLA's defaults. The
-third has XLA's CPU backend emit its fusions with the long-standing LLVM IR emitters instead of
-the newer MLIR fusion emitters: a lemon-bore Hopf analysis then compiles in ~21% less time with
-the same run time and the same numbers (benchmarks/README.md). The CLI and the tests apply them;
+first two flags cut it several-fold for the same run time. A single jitted bearing force runs
+slower with them, so the bearing benchmarks run with XLA's defaults. The third has XLA's CPU
+backend emit its fusions with the long-standing LLVM IR emitters instead of the newer MLIR fusion
+emitters: a lemon-bore Hopf analysis then compiles faster again, with the same run time and the
+same numbers. The figures are in benchmarks/README.md. The CLI and the tests apply them;
 where `XLA_FLAGS` already sets one of these options, it is left alone."""
 
 
@@ -90,9 +90,9 @@ def configure_cpu(threads: int | None = None) -> None:
     """Set XLA's CPU options for this process: the fast-compile flags and, optionally, the
     number of intra-op threads.
 
-    Appends `FAST_COMPILE_FLAGS` (LLVM's expensive passes off: a Hopf analysis compiles ~3.5×
-    faster, and a single bearing force runs ~30% slower; on jaxlib 0.10 also XLA's LLVM IR
-    fusion emitters, ~21% less compile time again) to the `XLA_FLAGS` environment
+    Appends `FAST_COMPILE_FLAGS` (LLVM's expensive passes off: a Hopf analysis compiles several
+    times faster, and a single bearing force runs somewhat slower; on jaxlib 0.10 also XLA's LLVM
+    IR fusion emitters, which compile faster again) to the `XLA_FLAGS` environment
     variable, unless one of its options is already set there; with `threads`, sets `NPROC`, which
     XLA's CPU client reads to size its intra-op thread pool.
 

@@ -8,6 +8,7 @@ import sys
 
 import pytest
 
+import rotorjax
 from rotorjax._cache import CACHE_ENV, default_cache_dir
 from rotorjax.cli._main import VERBS
 
@@ -127,14 +128,15 @@ from rotorjax.cli import main
 codes = {}
 for argv in json.loads(sys.argv[1]):
     with contextlib.redirect_stdout(io.StringIO()) as out:
-        codes[" ".join(argv)] = (main(argv), len(out.getvalue()))
+        codes[" ".join(argv)] = (main(argv), out.getvalue())
 heavy = sorted(m for m in ("jax", "jaxlib", "matplotlib", "equinox") if m in sys.modules)
 print(json.dumps(dict(codes=codes, heavy=heavy)))
 """
 
 
 def test_help_imports_neither_jax_nor_matplotlib():
-    argvs = [["--help"]] + [[verb, "--help"] for verb, _ in VERBS]
+    """`--help`, every verb's `--help` and `--version` answer without importing JAX."""
+    argvs = [["--help"], ["--version"]] + [[verb, "--help"] for verb, _ in VERBS]
     out = subprocess.run(
         [sys.executable, "-c", HELP_IMPORTS, json.dumps(argvs)],
         capture_output=True,
@@ -143,9 +145,11 @@ def test_help_imports_neither_jax_nor_matplotlib():
     )
     doc = json.loads(out.stdout.strip().splitlines()[-1])
     assert doc["heavy"] == []
-    for argv, (code, length) in doc["codes"].items():
+    version = doc["codes"].pop("--version")
+    assert version == [0, f"rotorjax {rotorjax.__version__}\n"]
+    for argv, (code, text) in doc["codes"].items():
         assert code == 0, argv
-        assert length > 200, argv  # the help text itself was printed
+        assert len(text) > 200, argv  # the help text itself was printed
 
 
 def test_first_run_on_a_terminal_says_what_it_compiles(tmp_path):

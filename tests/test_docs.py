@@ -12,7 +12,7 @@ import pytest
 from _browser import browser, find_browser, serve, visit
 
 ROOT = Path(__file__).resolve().parent.parent
-NOTEBOOK = "01_bearing.ipynb"  # executed at build time here (all eight take ~10 min on 2 cores)
+NOTEBOOK = "01_bearing.ipynb"  # executed at build time here (all nine take ~10 min on 2 cores)
 
 
 @pytest.fixture(scope="module")

@@ -103,7 +103,7 @@ def test_no_probing_of_models_in_the_library():
     for path in (ROOT / "rotorjax").rglob("*.py"):
         for n, line in enumerate(path.read_text().splitlines(), 1):
             if re.search(r"hasattr\((b|bearing|system|sys|s|result|field)\b", line) or re.search(
-                r"getattr\((system|bearing|b|s), \"[a-z_]+\", None\)", line
+                r"getattr\((system|bearing|b|s), \"[a-z_]+\", ", line
             ):
                 offenders.append(f"{path.relative_to(ROOT)}:{n}: {line.strip()}")
     assert not offenders, "\n".join(offenders)

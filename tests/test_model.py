@@ -47,6 +47,12 @@ def test_every_example_round_trips(path):
     if isinstance(first, M.SystemModel):
         assert second.analysis == first.analysis and second.name == first.name
         assert second.kind == first.kind
+
+        def unbalance(model):
+            return [(u.node, float(u.magnitude), float(u.phase)) for u in model.unbalance]
+
+        assert unbalance(second) == unbalance(first)
+        assert second.probes == first.probes
     else:
         assert second.operating == first.operating
 

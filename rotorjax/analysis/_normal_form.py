@@ -474,7 +474,7 @@ def _arrayify(*trees):
     Without this, each new value of a Python-float parameter would recompile, and could not be
     differentiated. Python ints and bools stay static (they often select a model variant). Each
     tree is rebuilt only if it holds such a leaf, so a large Module passed beside a float option
-    such as `q_scale` comes back unchanged (rebuilding one costs ~0.15–0.3 ms a call).
+    such as `q_scale` comes back unchanged (rebuilding one would cost time on every call).
     """
     return tuple(_arrayify_one(tree) for tree in trees)
 

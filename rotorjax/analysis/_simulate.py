@@ -396,7 +396,7 @@ def simulate(
       autodiff): for stiff models, e.g. stiff, light pedestals (Table 3 rows with K_P/K_S ≳ 100 and
       M_P/M ≪ 1), very light journals, or a squeeze-film mode much faster than the whirl. Each
       step costs a Jacobian and linear solves, so on a non-stiff model it is much slower than
-      Tsit5 (about 20×, benchmarks/README.md). The sign to switch is an explicit solve whose
+      Tsit5 (benchmarks/README.md). The sign to switch is an explicit solve whose
       `stats["num_steps"]` is far above ~50 per whirl period: the step is then held down by
       stability, not accuracy.
 

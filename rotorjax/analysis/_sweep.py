@@ -578,7 +578,7 @@ def sweep(
     # Each chunk's outputs come to the host shard by shard and are joined in NumPy: joining
     # sharded arrays with jnp would compile a program with collectives (all-gather, all-to-all),
     # and on CPU host devices a collective waits for every device's thread at a rendezvous that
-    # XLA abandons, killing the process, after 40 s (seen on a loaded 2-core machine).
+    # XLA abandons after a fixed timeout, killing the process, when the machine is loaded.
     _, static = eqx.partition(outs[0], eqx.is_array)
     arrays = jax.tree_util.tree_map(
         lambda *xs: np.concatenate([np.asarray(x) for x in xs])[:n],

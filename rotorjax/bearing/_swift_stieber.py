@@ -21,8 +21,8 @@ bearings of the test suite).
 and its structure: ordered by θ node, the masked operator is block-tridiagonal with ⌊N/2⌋ × ⌊N/2⌋
 diagonal blocks and diagonal off-diagonal blocks. It is solved by block Thomas elimination (a
 `lax.scan` over θ), with the two corner blocks of the ungrooved 360° film by the Woodbury
-identity. A dense LU of the same system (lineax) is ~90× slower at 16×64 on a CPU
-(benchmarks/README.md) and is kept as the reference the tests compare against.
+identity. A dense LU of the same system (lineax) is far slower on a CPU (benchmarks/README.md)
+and is kept as the reference the tests compare against.
 
 **Derivatives** are those of the last solve on the converged set (the implicit function theorem at
 a fixed active set), by `jax.lax.custom_linear_solve`, so tangents reuse the elimination. They are

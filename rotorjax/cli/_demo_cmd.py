@@ -52,8 +52,8 @@ Writes to the output folder
   subcritical_branch.png    Ω_jump or Ω_fold, the normal form, the transients as arrows
   sweep.csv                 the sweep table, one row per point
   summary.json              the model, the two cases (verdict, cycles, transients), the files
---quick uses an 8x32 Reynolds grid, fewer Γ points and shorter transients (about 80 s on two
-cores, mostly JIT compilation); the full run uses 16x64 and takes a few minutes.
+--quick uses an 8x32 Reynolds grid, fewer Γ points and shorter transients (one to two minutes on
+two cores, mostly JIT compilation); the full run uses 16x64 and takes a few minutes.
 """
 
 QUICK = {
@@ -109,7 +109,7 @@ def configure(parser) -> None:
         "--quick",
         action="store_true",
         help=f"grid {QUICK['grid'][0]}x{QUICK['grid'][1]}, {QUICK['n_gamma']} Γ points per K̄ and "
-        "short transients (about 80 s on two cores, mostly compilation)",
+        "short transients (one to two minutes on two cores, mostly compilation)",
     )
 
 

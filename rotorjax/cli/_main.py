@@ -6,7 +6,7 @@ To add a verb, write `rotorjax/cli/_<verb>_cmd.py` with
 - `run(args) -> int`: do the work and return the exit status,
 and append `(name, module)` to `VERBS`. Nothing else changes.
 
-Errors: bad input raises `rotorjax.cli._model.ModelError` (or a `ValueError` from the library's
+Errors: bad input raises `rotorjax.model.ModelError` (or a `ValueError` from the library's
 validation); `main` prints it as one line and returns 2. Argument-syntax errors from argparse also
 give one line and status 2. Float64 is switched on here, before any verb runs, and so is JAX's
 persistent compilation cache (`rotorjax._cache`; `--no-cache` on any verb leaves it off). Nothing

@@ -32,8 +32,8 @@ It writes the bifurcation diagram (PNG) and the branch (CSV), named by --envelop
 --verdict (implies --hopf) reads the nonlinear verdict off that branch (rotorjax.analysis.
 nonlinear_verdict): benign, hard (with Ω_jump, where the small stable cycle folds or loses
 stability before 0.3 c_b) or subcritical (with Ω_fold, the lowest speed of a large whirl).
-The model file's schema is in rotorjax/cli/_system_model.py; see
-examples/jeffcott.toml and examples/rotor.toml.
+The model file's keys are documented by rotorjax.model.schema() and on the documentation
+site's model-file page; see examples/jeffcott.toml and examples/rotor.toml.
 
 Units: SI in the model file, except speeds (speed, speed_range, --speed, --range) in rpm.
 

@@ -118,10 +118,11 @@ def dump(obj, *, name: str | None = None) -> str:
     a non-standard gravity, or a bearing type without a file form.
     """
     from ..bearing import AbstractBearing
-    from ._dump import _bearing_table, system_data, to_toml
+    from ._dump import _bearing_table, excitation_tables, system_data, to_toml
 
     if isinstance(obj, SystemModel):
         data = system_data(obj.system, name=name or obj.name, analysis=obj.analysis)
+        data |= excitation_tables(obj.unbalance, obj.probes)
     elif isinstance(obj, BearingModel):
         data = {
             "bearing": _bearing_table(obj.bearing),

@@ -216,6 +216,27 @@ def system_data(system, *, name=None, analysis=None) -> dict[str, Any]:
     return data
 
 
+def excitation_tables(unbalance, probes) -> dict[str, Any]:
+    """The `[[unbalance]]` and `[[probe]]` tables of a `SystemModel` (angles in degrees)."""
+    data: dict[str, Any] = {}
+    if unbalance:
+        data["unbalance"] = [
+            {
+                "node": int(u.node),
+                "magnitude": float(u.magnitude),
+                "phase": _exact_degrees(float(u.phase)),
+            }
+            for u in unbalance
+        ]
+    if probes:
+        data["probe"] = [
+            {"node": int(p.node), "angle": _exact_degrees(float(p.angle))}
+            | ({} if p.name is None else {"name": str(p.name)})
+            for p in probes
+        ]
+    return data
+
+
 def _default_g() -> float:
     from .. import _dimensionless
 

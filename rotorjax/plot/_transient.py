@@ -36,7 +36,12 @@ def _limit_contour(bearing, level, n=361):
         return 1.0 - bearing.min_film(r * c * jnp.cos(t), r * c * jnp.sin(t)) / c
 
     def one(t):
-        lo, hi = 0.0, 1.0 / (1.0 - float(getattr(bearing, "preload", 0.0))) + 1.0
+        # Bracket the level along the ray by doubling (a preloaded shell reaches past c_b), then
+        # bisect.
+        hi = jnp.asarray(1.0)
+        for _ in range(12):
+            hi = jnp.where(ratio(hi, t) >= level, hi, 2.0 * hi)
+        lo = jnp.asarray(0.0)
         for _ in range(50):
             mid = 0.5 * (lo + hi)
             over = ratio(mid, t) >= level

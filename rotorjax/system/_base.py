@@ -271,8 +271,8 @@ class AbstractSystem(eqx.Module):
         j_q = jax.jacfwd(g, argnums=0)(q, forces)
         j_f = jax.jacfwd(g, argnums=1)(q, forces)  # per bearing (n_rotor, 2)
         # ∂r_k/∂q: the journals' relative states are a fixed ±1 selection of q (no parameters), so it
-        # is evaluated at trace time, a constant of the compiled program; XLA otherwise rebuilt it
-        # at every call (~0.1 ms on rotor class 4). Traced values, if a subclass used any, still
+        # is evaluated at trace time, a constant of the compiled program; XLA otherwise rebuilds it
+        # at every call. Traced values, if a subclass used any, still
         # trace as usual.
         rel_of = lambda z: jnp.stack([jnp.stack(r) for r in self.journal_relative(z)])
         with jax.ensure_compile_time_eval():
