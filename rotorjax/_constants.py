@@ -8,6 +8,11 @@ STEEL_SHEAR_MODULUS = 8.1e10
 STEEL_DENSITY = 7810.0
 """ρ [kg/m³]."""
 
+MAX_WHIRL_RATIO = 2.0
+"""The modes the stability analyses consider: damped frequency below this multiple of the speed
+(`max_whirl_ratio`). Oil whirl and whip sit near half the speed and at the first critical; a
+finely divided shaft's stiff, nearly undamped modes sit far above and are left out."""
+
 DEFAULT_GRID = (16, 64)
 """The default finite-difference grid of a Reynolds bearing: (n_axial, n_theta per pad)."""
 

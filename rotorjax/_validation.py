@@ -1,8 +1,12 @@
 """Input validation shared by every layer.
 
-Each check works at two depths: on concrete values it raises a `ValueError` at once, naming the
-argument, its value and the valid range; on traced values (inside `jit`, `vmap` or `grad`) it
-attaches an `equinox.error_if`, so the same message is raised when the compiled function runs.
+Each check works at two depths: on concrete values it raises a `FieldError` (a `ValueError`) at
+once, naming the argument, its value and the valid range; on traced values (inside `jit`, `vmap`
+or `grad`) it attaches an `equinox.error_if`, so the same message is raised when the compiled
+function runs.
+
+The library's classes are where a field is checked; the model-file layer (`rotorjax.model`) only
+parses, builds the class, and maps a `FieldError`'s field back to the file key that set it.
 """
 
 from __future__ import annotations
@@ -13,6 +17,19 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
+
+
+class FieldError(ValueError):
+    """A bad argument: `field` (its name), `value` (as the check saw it) and `rule` (the valid
+    range, in the argument's units). For an angle taken in radians, `rule_deg` states the same
+    rule in degrees, the unit of model files and the command line (None: `rule` has no unit)."""
+
+    def __init__(self, field: str, value, rule: str, *, rule_deg: str | None = None):
+        self.field = field
+        self.value = value
+        self.rule = rule
+        self.rule_deg = rule_deg
+        super().__init__(f"{field} = {value!r} is invalid: {rule}")
 
 
 def is_concrete(x) -> bool:
@@ -74,7 +91,7 @@ def first_failure(bucket) -> jax.Array:
     return jnp.where(jnp.any(bads), jnp.argmax(bads) + 1, 0).astype(jnp.int32)
 
 
-def check(name: str, value, bad, message: str, *, error=ValueError) -> jax.Array:
+def check(name: str, value, bad, message: str, *, error=None) -> jax.Array:
     """Raise (concrete) or attach `eqx.error_if` (traced) where `bad` holds; inside
     `collected_checks`, a traced check is recorded there instead.
 
@@ -83,13 +100,15 @@ def check(name: str, value, bad, message: str, *, error=ValueError) -> jax.Array
     - `value`: the array to return, with the check attached when traced.
     - `bad`: boolean array, True where the value is invalid.
     - `message`: the valid range, e.g. "must be > 0".
-    - `error`: what a concrete failure raises, called with the text (default `ValueError`; a
-      failed solve passes its `rotorjax._results` error with the status bound).
+    - `error`: what a concrete failure raises, called with the text (default: a `FieldError`
+      naming `name`; a failed solve passes its `rotorjax._results` error with the status bound).
     """
     if is_concrete(value) and is_concrete(bad):
         if bool(np.any(np.asarray(bad))):
-            shown = np.asarray(value)
-            raise error(f"{name} = {shown.tolist()!r} is invalid: {message}")
+            shown = np.asarray(value).tolist()
+            if error is None:
+                raise FieldError(name, shown, message)
+            raise error(f"{name} = {shown!r} is invalid: {message}")
         return value
     if _COLLECTORS:
         _COLLECTORS[-1].append((bad, f"{name} is invalid: {message}"))
@@ -121,7 +140,7 @@ def in_range(name: str, value, lo: float, hi: float, *, closed_hi: bool = False)
     x, _ = host(value)
     bad = ~((x >= lo) & ((x <= hi) if closed_hi else (x < hi)))
     bracket = "]" if closed_hi else ")"
-    return check(name, value, bad, f"must lie in [{lo}, {hi}{bracket}")
+    return check(name, value, bad, f"must lie in [{lo:g}, {hi:g}{bracket}")
 
 
 def fmt_value(x) -> str:

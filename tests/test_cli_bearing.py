@@ -154,7 +154,7 @@ BAD = [
     (["--pads", "10:170,150:350"], "--pads", "10:170,150:350", "overlap"),
     (["--pads", "170:10"], "--pads", "170:10", "end > start"),
     (["--type", "plain", "--preload", "0.3"], "--preload", "plain", "applies to lemon, offset"),
-    (["--type", "offset", "--offset", "2e-4"], "--offset", "2e-4", "< clearance"),
+    (["--type", "offset", "--offset", "2e-4"], "--offset", "2e-4", "|offset| < c_b"),
     (["--type", "offset"], "offset", "--offset", "required"),
     (["--type", "partial", "--pads", "10:170,190:350"], "--pads", "10:170,190:350", "exactly one"),
     (["--type", "foo"], "--type", "foo", "choose from"),

@@ -254,3 +254,5 @@ def test_verdict_matches_library(capsys, tmp_path):
     assert main(["stability", str(model), "--verdict"]) == 0
     out = capsys.readouterr().out
     assert f"Nonlinear verdict: {ref.outcome}" in out
+    # The Hopf analysis is part of rotorjax: no report asks whether it is available.
+    assert "available" not in doc["hopf"] and "not yet available" not in out

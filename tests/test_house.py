@@ -158,7 +158,7 @@ def test_negative_value_in_exponent_form_reaches_its_check(capsys):
     assert attach_negative_values(["--grid", "8x32", "-x"]) == ["--grid", "8x32", "-x"]
     assert main(["bearing", "--clearance", "-75e-6"]) == 2
     err = capsys.readouterr().err
-    assert "--clearance = -75e-6 is invalid: must be a number > 0" in err, err
+    assert "--clearance = -75e-6 is invalid: must be > 0" in err, err
 
 
 def test_notebooks_use_public_names_only():

@@ -284,10 +284,88 @@ def test_schema_markdown_lists_every_key():
 # Errors.
 
 
+# A bad value for each checked bearing key: (bearing table, the key, the file's value).
+BAD_BEARING_FIELDS = [
+    ({"type": "lemon", "radius": -0.1}, "radius", -0.1),
+    ({"type": "lemon", "viscosity": 0.0}, "viscosity", 0.0),
+    ({"type": "lemon", "preload": 1.2}, "preload", 1.2),
+    ({"type": "lemon", "pads": [[10.0, 170.0], [150.0, 350.0]]}, "pads", None),
+    ({"type": "partial", "pads": [[10.0, 100.0], [200.0, 300.0]]}, "pads", None),
+    ({"type": "plain", "grooves": [0.0, 360.0]}, "grooves", None),
+    ({"type": "plain", "grooves": [0.0, 180.0], "groove_width": 200.0}, "groove_width", 200.0),
+    ({"type": "offset", "offset": 2e-4}, "offset", 2e-4),
+    ({"type": "lemon", "grid": [1, 32]}, "grid", None),
+    ({"type": "lemon", "cavitation": "jfo"}, "cavitation", "jfo"),
+    (
+        {
+            "type": "tilting-pad",
+            "n_pads": 4,
+            "pad_arc": 100.0,
+            "pad_mass": 1.0,
+            "pad_inertia": 1e-3,
+        },
+        "pad_arc",
+        100.0,
+    ),
+    (
+        {"type": "tilting-pad", "pivot_offset": 1.5, "pad_mass": 1.0, "pad_inertia": 1e-3},
+        "pivot_offset",
+        1.5,
+    ),
+    ({"type": "tilting-pad", "pad_mass": -1.0, "pad_inertia": 1e-3}, "pad_mass", -1.0),
+]
+
+
+@pytest.mark.parametrize(
+    ("table", "key", "value"), BAD_BEARING_FIELDS, ids=[b[1] for b in BAD_BEARING_FIELDS]
+)
+def test_bearing_fields_are_checked_once_by_the_class(table, key, value, monkeypatch):
+    """The model layer parses; the bearing class checks. A bad field reaches the file's user as
+    the class's own rule (in degrees for an angle), under the file key that set it: the check
+    exists once, in the library, and the message is the class's `FieldError` for that field."""
+    from rotorjax._validation import FieldError
+
+    with pytest.raises(M.ModelError) as caught:
+        M.load({"bearing": table})
+    text = str(caught.value)
+    assert text.startswith(f"model: bearing.{key} = "), text
+    if value is not None:
+        assert text.startswith(f"model: bearing.{key} = {value!r} is invalid: "), text
+    # With the class's check skipped, the file reads without complaint (the model layer checks
+    # nothing itself), and building the class raises its FieldError for that field, with the
+    # rule the file's message carries.
+    from rotorjax.model import _bearing
+
+    monkeypatch.setattr(_bearing, "_checked_by_the_class", lambda spec, get: None)
+    model = M.read({"bearing": table})
+    with pytest.raises(FieldError) as direct:
+        model.spec.build()
+    assert direct.value.field == key
+    rule = direct.value.rule_deg or direct.value.rule
+    assert rule in text, (rule, text)
+
+
+@pytest.mark.parametrize(
+    ("table", "index", "key", "value", "rule"),
+    [
+        ("segment", 0, "length", -1.0, "must be > 0 (and finite) [m]"),
+        ("segment", 0, "inner_diameter", 1.0, "must be < outer_diameter = 0.1 [m]"),
+        ("disk", 0, "mass", -3.0, "must be >= 0 (and finite) [kg]"),
+        ("bearing", 0, "preload", 1.5, "must lie in [0, 1)"),
+    ],
+)
+def test_rotor_tables_are_checked_by_the_classes(table, index, key, value, rule):
+    """The rotor's segments, disks and bearings: the message is the class's rule (ShaftSegment,
+    Disk, LemonBoreBearing) under the table's key, with the value as written."""
+    data = tomllib.loads((Path(__file__).parent.parent / "examples" / "rotor.toml").read_text())
+    data[table][index][key] = value
+    with pytest.raises(M.ModelError) as caught:
+        M.load(data)
+    assert str(caught.value) == f"{table}[{index}].{key} = {value!r} is invalid: {rule}"
+
+
 def test_load_errors_name_the_key():
-    with pytest.raises(
-        M.ModelError, match=r"bearing\.radius = -1.0 is invalid: must be a number > 0"
-    ):
+    with pytest.raises(M.ModelError, match=r"bearing\.radius = -1.0 is invalid: must be > 0"):
         M.load({"bearing": {"radius": -1.0}})
     with pytest.raises(M.ModelError, match="neither a \\[model\\] table"):
         M.load({"operating": {"load": 1.0}})

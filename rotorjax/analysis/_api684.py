@@ -24,6 +24,7 @@ import numpy as np
 import optimistix as optx
 
 from .. import _programs, _validation as v
+from .._constants import MAX_WHIRL_RATIO
 from ..system._base import AbstractSystem
 from ._response import node_kinds
 from ._stability import _mac, linear_stability, whirl_index
@@ -402,7 +403,7 @@ class Level2Result:
 
 
 def api684_level2(
-    system: AbstractSystem, omega_operating, *, max_whirl_ratio: float = 2.0
+    system: AbstractSystem, omega_operating, *, max_whirl_ratio: float = MAX_WHIRL_RATIO
 ) -> Level2Result:
     """API 684 Level II: the log decrements of the full model at `omega_operating` [rad/s], of
     the modes whirling below `max_whirl_ratio`·Ω (as `threshold_speed` counts them: a finely

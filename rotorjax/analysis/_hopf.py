@@ -29,6 +29,7 @@ import jax.numpy as jnp
 from jaxtyping import Array
 
 from .. import _programs, _validation as v
+from .._constants import MAX_WHIRL_RATIO
 from .._results import HopfError, message, messages_by_code
 from .._validation import is_concrete
 from ..bearing._base import Scalar
@@ -184,7 +185,7 @@ def hopf(
     route: str = "kuznetsov",
     threshold: ThresholdResult | None = None,
     n_scan: int = 24,
-    max_whirl_ratio: float = 2.0,
+    max_whirl_ratio: float = MAX_WHIRL_RATIO,
     throw: bool = True,
 ) -> HopfResult:
     """Classify the Hopf bifurcation at the threshold speed and predict the limit cycle.

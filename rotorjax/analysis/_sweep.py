@@ -61,6 +61,7 @@ from jax.sharding import Mesh, PartitionSpec
 
 from .. import _programs
 from .._compat import lineax_ignores_sharding as _lineax_ignores_sharding
+from .._constants import MAX_WHIRL_RATIO
 from .._results import Status, ThresholdError, message
 from .._validation import collected_checks, first_failure
 from ..system._base import AbstractSystem
@@ -485,7 +486,7 @@ def sweep(
     *,
     chunk_size: int | None = None,
     n_scan: int = 24,
-    max_whirl_ratio: float = 2.0,
+    max_whirl_ratio: float = MAX_WHIRL_RATIO,
     route: str = "kuznetsov",
     progress: bool = True,
     devices=None,

@@ -11,6 +11,7 @@ import optimistix as optx
 from jaxtyping import Array
 
 from .. import _programs, _validation as v
+from .._constants import MAX_WHIRL_RATIO
 from .._results import Status, ThresholdError, message, messages_for
 from ..bearing._base import Scalar
 from ..system._base import AbstractSystem
@@ -227,7 +228,7 @@ def threshold_speed(
     n_scan: int = 24,
     solver: optx.AbstractRootFinder | None = None,
     max_steps: int = 64,
-    max_whirl_ratio: float = 2.0,
+    max_whirl_ratio: float = MAX_WHIRL_RATIO,
     throw: bool = True,
 ) -> ThresholdResult:
     """The threshold speed of instability Ω_th, with the whirl frequency ω0 and ratio ω0/Ω_th.

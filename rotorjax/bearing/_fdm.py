@@ -112,14 +112,19 @@ def _validate_pads(name, pads):
         )
     width = a[:, 1] - a[:, 0]
     if np.any(~np.isfinite(a)) or np.any(width <= 0):
-        raise ValueError(
-            f"{name} = {a.tolist()!r} is invalid: each pad needs theta_end > theta_start"
-        )
+        rule = "each pad needs theta_end > theta_start"
+        raise v.FieldError(name, a.tolist(), rule, rule_deg="each pad needs end > start")
     if np.sum(width) > TWO_PI + 1e-12:
-        raise ValueError(f"{name} = {a.tolist()!r} is invalid: the arcs add up to more than 2π")
+        total = float(np.degrees(np.sum(width)))
+        raise v.FieldError(
+            name,
+            a.tolist(),
+            "the arcs add up to more than 2π",
+            rule_deg=f"the arcs add up to {total:g}° > 360°",
+        )
     ends, nxt = _gaps(a)
     if np.any(ends > nxt + 1e-12):
-        raise ValueError(f"{name} = {a.tolist()!r} is invalid: pads overlap")
+        raise v.FieldError(name, a.tolist(), "pads overlap", rule_deg="pads overlap")
     return tuple((float(lo), float(hi)) for lo, hi in a)
 
 
@@ -141,7 +146,7 @@ def _validate_grid(grid):
             f"grid = {grid!r} is invalid: must be (n_axial, n_theta), two integers"
         ) from e
     if n_axial < 2 or n_theta < 4 or (n_axial, n_theta) != tuple(grid):
-        raise ValueError(f"grid = {grid!r} is invalid: need integers n_axial >= 2 and n_theta >= 4")
+        raise v.FieldError("grid", grid, "need integers n_axial >= 2 and n_theta >= 4")
     return (n_axial, n_theta)
 
 
@@ -366,9 +371,8 @@ def _common_fields(self, radius, length, clearance, viscosity, grid, cavitation)
     self.viscosity = v.positive("viscosity", viscosity)
     self.grid = _validate_grid(grid)
     if cavitation not in CAVITATION_MODELS:
-        raise ValueError(
-            f"cavitation = {cavitation!r} is invalid: must be one of "
-            + ", ".join(repr(c) for c in CAVITATION_MODELS)
+        raise v.FieldError(
+            "cavitation", cavitation, "must be one of " + ", ".join(CAVITATION_MODELS)
         )
     self.cavitation = cavitation
     self.check_shell = True
@@ -416,26 +420,30 @@ class PlainBearing(AbstractReynoldsBearing):
         _common_fields(self, radius, length, clearance, viscosity, grid, cavitation)
         g = _static_angles("grooves", grooves).reshape(-1)
         if np.any(~np.isfinite(g)):
-            raise ValueError(f"grooves = {list(grooves)!r} is invalid: must be finite angles [rad]")
+            raise v.FieldError(
+                "grooves", list(grooves), "must be finite angles [rad]", rule_deg="must be finite"
+            )
         if g.size:
             g = np.sort(np.mod(g, TWO_PI))
             if np.any(np.diff(np.append(g, g[0] + TWO_PI)) <= 0):
-                raise ValueError(
-                    f"grooves = {list(grooves)!r} is invalid: groove angles must be distinct"
+                raise v.FieldError(
+                    "grooves",
+                    list(grooves),
+                    "groove angles must be distinct (modulo 2π)",
+                    rule_deg="groove angles must be distinct (modulo 360°)",
                 )
         self.grooves = tuple(float(a) for a in g)
         width = float(_static_angles("groove_width", groove_width))
-        if not (np.isfinite(width) and width >= 0):
-            raise ValueError(
-                f"groove_width = {groove_width!r} is invalid: must be >= 0 (and finite)"
+        land = float(np.min(np.diff(np.append(g, g[0] + TWO_PI)))) if g.size else TWO_PI
+        if not (np.isfinite(width) and 0 <= width < land):
+            raise v.FieldError(
+                "groove_width",
+                groove_width,
+                f"must be a number in [0, {land:.6g}) rad (less than the smallest land between "
+                "grooves)",
+                rule_deg=f"must be a number in [0, {np.degrees(land):g}) [deg] (less than the "
+                "smallest land between grooves)",
             )
-        if g.size:
-            gaps = np.diff(np.append(g, g[0] + TWO_PI))
-            if width >= np.min(gaps):
-                raise ValueError(
-                    f"groove_width = {width!r} is invalid: must be smaller than the "
-                    f"smallest land between grooves, {np.min(gaps)!r} rad"
-                )
         self.groove_width = width
 
     @property
@@ -487,8 +495,11 @@ class PartialArcBearing(AbstractReynoldsBearing):
         _common_fields(self, radius, length, clearance, viscosity, grid, cavitation)
         p = _validate_pads("pads", pads)
         if len(p) != 1:
-            raise ValueError(
-                f"pads = {pads!r} is invalid: a partial-arc bearing has exactly one pad"
+            raise v.FieldError(
+                "pads",
+                pads,
+                "a partial-arc bearing has exactly one pad",
+                rule_deg="a partial-arc bearing has exactly one pad, e.g. 195:345",
             )
         self.pads = p
 
@@ -624,7 +635,10 @@ class OffsetHalvesBearing(AbstractReynoldsBearing):
         ratio = jnp.abs(off) / self.clearance
         # Centred journal: H >= c_p − √(x_L² + y_L²) > 0 holds whenever |x_L| < c_b.
         self.offset = v.check(
-            "offset", off, ~(ratio < 1.0), "|offset| must be smaller than the clearance c_b"
+            "offset",
+            off,
+            ~(ratio < 1.0),
+            "must be smaller in size than the clearance: |offset| < c_b",
         )
         self.pads = _validate_pads("pads", pads)
 

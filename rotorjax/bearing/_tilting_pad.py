@@ -133,24 +133,30 @@ class TiltingPadBearing(AbstractReynoldsBearing):
     ):
         _common_fields(self, radius, length, clearance, viscosity, grid, cavitation)
         if isinstance(n_pads, bool) or not isinstance(n_pads, (int, np.integer)) or n_pads < 1:
-            raise ValueError(f"n_pads = {n_pads!r} is invalid: must be an integer >= 1")
+            raise v.FieldError("n_pads", n_pads, "must be an integer >= 1")
         self.n_pads = int(n_pads)
         arc = _static_float("pad_arc", pad_arc)
         if not (0.0 < arc <= TWO_PI / self.n_pads + 1e-12):
-            raise ValueError(
-                f"pad_arc = {arc!r} rad is invalid: must lie in (0, 2π/n_pads] = "
-                f"(0, {TWO_PI / self.n_pads:.6g}] rad, so that {self.n_pads} pads do not overlap"
+            raise v.FieldError(
+                "pad_arc",
+                arc,
+                f"must lie in (0, 2π/n_pads] = (0, {TWO_PI / self.n_pads:.6g}] rad, so that "
+                f"{self.n_pads} pads do not overlap",
+                rule_deg=f"must be a number in (0, {360.0 / self.n_pads:g}] [deg] (360°/n_pads: "
+                "pads must not overlap)",
             )
         self.pad_arc = arc
         alpha = _static_float("pivot_offset", pivot_offset)
         if not (0.0 < alpha < 1.0):
-            raise ValueError(
-                f"pivot_offset = {alpha!r} is invalid: must lie in (0, 1), the pivot's place "
-                "along the arc from the leading edge (0.5: centred)"
+            raise v.FieldError(
+                "pivot_offset",
+                alpha,
+                "must lie in (0, 1), the pivot's place along the arc from the leading edge "
+                "(0.5: centred)",
             )
         self.pivot_offset = alpha
         if not isinstance(load_on_pad, (bool, np.bool_)):
-            raise ValueError(f"load_on_pad = {load_on_pad!r} is invalid: must be True or False")
+            raise v.FieldError("load_on_pad", load_on_pad, "must be True or False")
         self.load_on_pad = bool(load_on_pad)
         self.preload = v.in_range("preload", preload, 0.0, 1.0)
         self.pad_mass = v.positive("pad_mass", pad_mass)

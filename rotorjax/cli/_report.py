@@ -13,13 +13,13 @@ from __future__ import annotations
 import math
 import sys
 
+from .._constants import MAX_WHIRL_RATIO
 from ..model import _bearing as _model
 from ..model._bearing import RPM
 
-MAX_FREQUENCY_RATIO = 2.0
-"""Modes listed: damped frequency below this multiple of the top of the speed range (the stiff,
-nearly undamped modes of a finely divided shaft sit far above; `threshold_speed` leaves them out
-in the same way)."""
+MAX_FREQUENCY_RATIO = MAX_WHIRL_RATIO
+"""Modes listed: damped frequency below this multiple of the top of the speed range, the cut
+`threshold_speed` applies (`rotorjax._constants.MAX_WHIRL_RATIO`)."""
 
 EXIT_FAILED = 1
 """The exit status of a verb whose solve failed (2 is bad input)."""

@@ -12,6 +12,11 @@ A bad value raises `ModelError` (a `ValueError`) with one line naming the key as
 file (`rotor.toml: segment[1].length`), the value as given, and the valid range. Units are SI,
 except speeds in rpm and bearing angles (`pads`, `grooves`, `groove_width`) in degrees.
 
+A bearing table is parsed here and checked by its class: the class raises a
+`rotorjax._validation.FieldError` for the field, which this layer re-raises under the key (and
+the value as written) that set it, with the rule in the file's units. The load and speed go
+through the library's own positivity check the same way.
+
 This layer imports JAX only when it builds or writes an object, so the CLI's `--help` stays fast.
 """
 

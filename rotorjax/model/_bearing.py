@@ -55,7 +55,6 @@ from pathlib import Path
 from typing import Any
 
 from .._constants import (
-    CAVITATION_MODELS,
     DEFAULT_GRID,
     LEMON_DEFAULT_PADS_DEG,
     LEMON_DEFAULT_PRELOAD,
@@ -435,6 +434,8 @@ def _number_list(raw, label, rule) -> list[float]:
 
 
 def _pads(raw, label) -> tuple[tuple[float, float], ...]:
+    """The pad arcs as written (degrees): their syntax here; order, size and overlap are the
+    bearing class's to check."""
     rule = (
         "give pad arcs start:end in degrees, e.g. 10:170,190:350 (TOML: [[10, 170], [190, 350]]), "
         "each with end > start, not overlapping, 360° in all at most"
@@ -454,24 +455,14 @@ def _pads(raw, label) -> tuple[tuple[float, float], ...]:
             a, b = (_number(s, label, rule) for s in pair)
         except ModelError:
             raise _bad(label, raw, rule) from None
-        if not b > a:
-            raise _bad(label, raw, f"pad {a:g}:{b:g} needs end > start; " + rule)
         arcs.append((a, b))
     if not arcs:
         raise _bad(label, raw, rule)
-    widths = [b - a for a, b in arcs]
-    if sum(widths) > 360.0 + 1e-9:
-        raise _bad(label, raw, f"the arcs add up to {sum(widths):g}° > 360°")
-    order = sorted(range(len(arcs)), key=lambda i: arcs[i][0] % 360.0)
-    starts = [arcs[i][0] % 360.0 for i in order]
-    ends = [s + widths[i] for s, i in zip(starts, order, strict=True)]
-    nxt = starts[1:] + [starts[0] + 360.0]
-    if any(e > n + 1e-9 for e, n in zip(ends, nxt, strict=True)):
-        raise _bad(label, raw, "pads overlap; " + rule)
     return tuple(arcs)
 
 
 def _grid(raw, label) -> tuple[int, int]:
+    """Two integers as written; their range is the bearing class's to check."""
     rule = (
         "give n_axial x n_theta, e.g. 16x64 (TOML: [16, 64]), "
         "integers with n_axial >= 2, n_theta >= 4"
@@ -488,7 +479,7 @@ def _grid(raw, label) -> tuple[int, int]:
         n = [int(p) if not isinstance(p, bool | float) else None for p in parts]
     except ValueError:
         raise _bad(label, raw, rule) from None
-    if None in n or n[0] < 2 or n[1] < 4:
+    if None in n:
         raise _bad(label, raw, rule)
     return (n[0], n[1])
 
@@ -502,26 +493,18 @@ def _boolean(raw, label) -> bool:
 
 
 def _tilting_pad_fields(merged, get) -> dict[str, Any]:
-    """The tilting-pad keys, checked (the pad mass and inertia are required)."""
+    """The tilting-pad keys, parsed (the pad mass and inertia are required in a file)."""
     out: dict[str, Any] = {}
     raw, label = get("n_pads", BEARING["n_pads"]["default"])
     rule = "must be an integer >= 1"
     n = _number(raw, label, rule)
-    if not (n >= 1 and n == int(n)):
+    if n != int(n):
         raise _bad(label, raw, rule)
     out["n_pads"] = int(n)
-    raw, label = get("pad_arc", BEARING["pad_arc"]["default"])
-    rule = f"must be a number in (0, {360.0 / n:g}] [deg] (360°/n_pads: pads must not overlap)"
-    arc = _number(raw, label, rule)
-    if not 0.0 < arc <= 360.0 / n + 1e-9:
-        raise _bad(label, raw, rule)
-    out["pad_arc"] = arc
-    raw, label = get("pivot_offset", 0.5)
-    rule = "must be a number in (0, 1) (the pivot along the arc from the leading edge)"
-    alpha = _number(raw, label, rule)
-    if not 0.0 < alpha < 1.0:
-        raise _bad(label, raw, rule)
-    out["pivot_offset"] = alpha
+    out["pad_arc"] = _number(
+        *get("pad_arc", BEARING["pad_arc"]["default"]), "must be a number [deg]"
+    )
+    out["pivot_offset"] = _number(*get("pivot_offset", 0.5), "must be a number in (0, 1)")
     out["load_on_pad"] = _boolean(*get("load_on_pad", True))
     for key in ("pad_mass", "pad_inertia"):
         if key not in merged:
@@ -529,16 +512,59 @@ def _tilting_pad_fields(merged, get) -> dict[str, Any]:
             raise ModelError(
                 f"{key} is required for a tilting-pad bearing: give {key} [{unit}], > 0"
             )
-        out[key] = _positive(*merged[key], BEARING[key]["unit"])
-    raw, label = get("pad_thickness", 0.0)
-    rule = "must be a number >= 0 [m]"
-    t = _number(raw, label, rule)
-    if not t >= 0.0:
-        raise _bad(label, raw, rule)
-    out["pad_thickness"] = t
+        out[key] = _number(*merged[key], f"must be a number > 0 [{BEARING[key]['unit']}]")
+    out["pad_thickness"] = _number(*get("pad_thickness", 0.0), "must be a number >= 0 [m]")
     if "pivot_stiffness" in merged:
-        out["pivot_stiffness"] = _positive(*merged["pivot_stiffness"], "N/m")
+        out["pivot_stiffness"] = _number(*merged["pivot_stiffness"], "must be a number > 0 [N/m]")
     return out
+
+
+def _checked_by_the_class(spec: BearingSpec, get) -> None:
+    """Build the bearing class, which checks every field (raising
+    `rotorjax._validation.FieldError`), and re-raise a bad field as a `ModelError` naming the key
+    that set it, its value as written, and the rule in the file's units (degrees for angles)."""
+    from .._validation import FieldError
+
+    try:
+        spec.build()
+    except FieldError as e:
+        key = e.field
+        raw, label = get(key, e.value)
+        if key in ANGLE_KEYS:
+            rule = e.rule_deg or e.rule
+        else:
+            unit = None if key == "grid" else BEARING.get(key, {}).get("unit")
+            rule = e.rule if not unit or "[" in e.rule else f"{e.rule} [{unit}]"
+        shown = repr(raw) if key == "cavitation" and isinstance(raw, str) else raw
+        raise _bad(label, shown, rule) from None
+
+
+def built(build, label: str, table: dict, units: dict):
+    """`build()`, a library constructor that checks its fields, with a bad field's
+    `rotorjax._validation.FieldError` re-raised as a `ModelError` under `label.key`, with the
+    value as written in `table` and the unit from `units`."""
+    from .._validation import FieldError
+
+    try:
+        return build()
+    except FieldError as e:
+        key = e.field.split()[-1]  # "pedestal mass_x" → mass_x
+        raw = table.get(key, e.value)
+        unit = units.get(key)
+        rule = e.rule if not unit or "[" in e.rule else f"{e.rule} [{unit}]"
+        raise _bad(f"{label}.{key}", raw, rule) from None
+
+
+def _checked_positive(raw, label, key, unit) -> float:
+    """A number > 0, by the same check the library applies to `key` (`_validation.positive`)."""
+    from .. import _validation as v
+
+    x = _number(raw, label, f"must be a number > 0 [{unit}]")
+    try:
+        v.positive(key, x)
+    except v.FieldError as e:
+        raise _bad(label, raw, f"{e.rule} [{unit}]") from None
+    return x
 
 
 # ---------------------------------------------------------------------------------------------
@@ -582,84 +608,57 @@ def resolve(*layers: Layer) -> tuple[BearingSpec, OperatingPoint]:
     def get(key, fallback):
         return merged.get(key, (fallback, f"default {key}"))
 
-    radius = _positive(*get("radius", default.radius), "m")
-    length = _positive(*get("length", default.length), "m")
-    raw, label = get("clearance", default.clearance)
-    clearance = _positive(raw, label, "m")
-    if clearance >= MAX_CLEARANCE_RATIO * radius:
-        raise _bad(
-            label,
-            raw,
-            f"must be a number > 0 and < {MAX_CLEARANCE_RATIO:g}·radius = "
-            f"{MAX_CLEARANCE_RATIO * radius:.4g} m (thin film, c_b/R ≪ 1: is it in metres?)",
-        )
-    viscosity = _positive(*get("viscosity", default.viscosity), "Pa·s")
+    def number(key, fallback):
+        # A value that is not a number: say what the key is (its range is the class's to check).
+        unit = BEARING[key]["unit"]
+        what = BEARING[key]["doc"] + (f" [{unit}]" if unit else "")
+        return _number(*get(key, fallback), f"give the {what}")
+
+    radius = number("radius", default.radius)
+    length = number("length", default.length)
+    clearance = number("clearance", default.clearance)
+    viscosity = number("viscosity", default.viscosity)
 
     fields: dict[str, Any] = {}
     if btype in APPLIES["preload"]:
-        raw, label = get("preload", LEMON_DEFAULT_PRELOAD if btype == "lemon" else 0.0)
-        rule = "must be a number in [0, 1) (m = 1 − c_b/c_p)"
-        m = _number(raw, label, rule)
-        if not 0.0 <= m < 1.0:
-            raise _bad(label, raw, rule)
-        fields["preload"] = m
+        fields["preload"] = number("preload", LEMON_DEFAULT_PRELOAD if btype == "lemon" else 0.0)
     if btype in APPLIES["pads"]:
         fallback = PARTIAL_DEFAULT_PAD_DEG if btype == "partial" else LEMON_DEFAULT_PADS_DEG
         raw, label = merged.get("pads", (None, "pads"))
-        pads = fallback if raw is None else _pads(raw, label)
-        if btype == "partial" and len(pads) != 1:
-            raise _bad(label, raw, "a partial-arc bearing has exactly one pad, e.g. 195:345")
-        fields["pads"] = pads
+        fields["pads"] = fallback if raw is None else _pads(raw, label)
     if btype == "plain":
         raw, label = get("grooves", [])
-        grooves = _number_list(
-            raw, label, "give groove angles in degrees, e.g. 0,180 (or '' for none)"
-        )
-        g = sorted(a % 360.0 for a in grooves)
-        gaps = [b - a for a, b in zip(g, g[1:] + [g[0] + 360.0], strict=True)] if g else []
-        if any(d <= 1e-9 for d in gaps):
-            raise _bad(label, raw, "groove angles must be distinct (modulo 360°)")
-        raw, label = get("groove_width", 0.0)
-        land = min(gaps) if gaps else 360.0
-        rule = (
-            f"must be a number in [0, {land:g}) [deg] (less than the smallest land between grooves)"
-        )
-        width = _number(raw, label, rule)
-        if not 0.0 <= width < land:
-            raise _bad(label, raw, rule)
-        fields["grooves"] = tuple(grooves)
-        fields["groove_width"] = width
+        rule = "give groove angles in degrees, e.g. 0,180 (or '' for none)"
+        fields["grooves"] = tuple(_number_list(raw, label, rule))
+        fields["groove_width"] = number("groove_width", 0.0)
     if btype == "offset":
         if "offset" not in merged:
             raise ModelError(
                 f"offset is required for an offset-halves bearing: give --offset x_L [m], "
                 f"|x_L| < clearance = {clearance:.4g} m"
             )
-        raw, label = merged["offset"]
-        rule = f"must be a number with |offset| < clearance = {clearance:.4g} m [m]"
-        off = _number(raw, label, rule)
-        if not abs(off) < clearance:
-            raise _bad(label, raw, rule)
-        fields["offset"] = off
+        fields["offset"] = number("offset", None)
     if btype == "tilting-pad":
         fields.update(_tilting_pad_fields(merged, get))
     if btype in APPLIES["grid"]:
         fields["grid"] = _grid(*get("grid", default.grid))
     if btype in APPLIES["cavitation"]:
-        raw, label = get("cavitation", "gumbel")
-        if raw not in CAVITATION_MODELS:
-            raise _bad(
-                label,
-                raw if not isinstance(raw, str) else repr(raw),
-                "must be one of " + ", ".join(CAVITATION_MODELS),
-            )
-        fields["cavitation"] = raw
+        fields["cavitation"] = get("cavitation", "gumbel")[0]
 
     spec = BearingSpec(
         type=btype, radius=radius, length=length, clearance=clearance, viscosity=viscosity, **fields
     )
+    _checked_by_the_class(spec, get)
+    raw, label = get("clearance", default.clearance)
+    if radius > 0 and clearance >= MAX_CLEARANCE_RATIO * radius:
+        raise _bad(
+            label,
+            raw,
+            f"must be a number > 0 and < {MAX_CLEARANCE_RATIO:g}·radius = "
+            f"{MAX_CLEARANCE_RATIO * radius:.4g} m (thin film, c_b/R ≪ 1: is it in metres?)",
+        )
 
-    load = _positive(*get("load", op_default.load), "N")
+    load = _checked_positive(*get("load", op_default.load), "load", "N")
     raw, label = get("load_angle", op_default.load_angle)
     rule = "must be a finite angle [deg], θ from +x towards +y (270 = downwards)"
     load_angle = _number(raw, label, rule)
@@ -669,10 +668,12 @@ def resolve(*layers: Layer) -> tuple[BearingSpec, OperatingPoint]:
     omegas = []
     rpm = None
     if "speed" in speed_from:
-        rpm = _positive(*speed_from["speed"], "rpm")
+        rpm = _checked_positive(*speed_from["speed"], "speed", "rpm")
         omegas.append((rpm * RPM, speed_from["speed"][1]))
     if "omega" in speed_from:
-        omegas.append((_positive(*speed_from["omega"], "rad/s"), speed_from["omega"][1]))
+        omegas.append(
+            (_checked_positive(*speed_from["omega"], "omega", "rad/s"), speed_from["omega"][1])
+        )
     if not omegas:
         omega, rpm = op_default.omega, op_default.rpm
     else:

@@ -171,15 +171,10 @@ def unbalances(data: dict, where: str, nodes) -> tuple:
         node = _node(t, label, nodes)
         if "magnitude" not in t:
             raise ModelError(f"{label}.magnitude is missing: give U = m·e >= 0 [kg·m]")
-        rule = "must be a number >= 0 [kg·m]"
-        mag = _model._number(t["magnitude"], f"{label}.magnitude", rule)
-        if not (mag >= 0 and math.isfinite(mag)):
-            raise _model._bad(f"{label}.magnitude", t["magnitude"], rule)
-        rule = "must be a finite angle [deg]"
-        ph = _model._number(t.get("phase", 0.0), f"{label}.phase", rule)
-        if not math.isfinite(ph):
-            raise _model._bad(f"{label}.phase", t["phase"], rule)
-        out.append(Unbalance(node, mag, math.radians(ph)))
+        mag = _model._number(t["magnitude"], f"{label}.magnitude", "must be a number [kg·m]")
+        ph = _model._number(t.get("phase", 0.0), f"{label}.phase", "must be a number [deg]")
+        units = {"magnitude": "kg·m"}
+        out.append(_model.built(lambda: Unbalance(node, mag, math.radians(ph)), label, t, units))  # noqa: B023
     return tuple(out)
 
 

@@ -219,12 +219,9 @@ def _known(table: dict, keys, label: str) -> None:
             )
 
 
-def _nonnegative(raw, label, unit) -> float:
-    rule = f"must be a number >= 0 [{unit}]"
-    x = _model._number(raw, label, rule)
-    if not x >= 0:
-        raise _model._bad(label, raw, rule)
-    return x
+def _num(raw, label, unit) -> float:
+    """A number as written (its range is the library class's to check: `_built`)."""
+    return _model._number(raw, label, f"must be a number [{unit}]")
 
 
 def _integer(raw, label, lo, hi=None) -> int:
@@ -246,18 +243,15 @@ def _pedestal(table: dict, label: str):
     from ..system import Pedestal
 
     _known(table, PEDESTAL_KEYS, label)
+    units = {"mass_x": "kg", "mass_y": "kg", "stiffness_x": "N/m", "stiffness_y": "N/m"}
     vals = {}
-    for key, unit in (
-        ("mass_x", "kg"),
-        ("mass_y", "kg"),
-        ("stiffness_x", "N/m"),
-        ("stiffness_y", "N/m"),
-    ):
+    for key, unit in units.items():
         raw = _required(table, key, label, f"a number > 0 [{unit}]")
-        vals[key] = _model._positive(raw, f"{label}.{key}", unit)
+        vals[key] = _num(raw, f"{label}.{key}", unit)
     for key in ("damping_x", "damping_y"):
-        vals[key] = _nonnegative(table.get(key, 0.0), f"{label}.{key}", "N·s/m")
-    return Pedestal(**vals)
+        units[key] = "N·s/m"
+        vals[key] = _num(table.get(key, 0.0), f"{label}.{key}", "N·s/m")
+    return _model.built(lambda: Pedestal(**vals), label, table, units)
 
 
 def _bearing(table: dict, label: str) -> BearingSpec:
@@ -383,12 +377,15 @@ def _jeffcott(data: dict, where: str):
             )
     else:
         vals = {}
-        for key, unit in (("disk_mass", "kg"), ("journal_mass", "kg"), ("shaft_stiffness", "N/m")):
+        units = {"disk_mass": "kg", "journal_mass": "kg", "shaft_stiffness": "N/m"}
+        for key, unit in units.items():
             raw = _required(t, key, label, f"a number > 0 [{unit}] (or use gamma, stiffness_bar)")
-            vals[key] = _model._positive(raw, f"{label}.{key}", unit)
+            vals[key] = _num(raw, f"{label}.{key}", unit)
         spec = _any_bearing(braw, blabel)
         bearing = _build_bearing(spec, blabel)
-        system = presets.jeffcott(**vals, bearing=bearing, pedestal=pedestal)
+        system = _model.built(
+            lambda: presets.jeffcott(**vals, bearing=bearing, pedestal=pedestal), label, t, units
+        )
     return system, (spec, spec), (1, 1)
 
 
@@ -409,30 +406,36 @@ def _rotor(data: dict, where: str):
         if not isinstance(s, dict):
             raise ModelError(f"{label} must be a table, got {s!r}")
         _known(s, SEGMENT_KEYS, label)
-        length = _model._positive(
-            _required(s, "length", label, "a number > 0 [m]"), f"{label}.length", "m"
-        )
-        d_o = _model._positive(
+        units = {
+            "length": "m",
+            "outer_diameter": "m",
+            "inner_diameter": "m",
+            "youngs_modulus": "Pa",
+            "shear_modulus": "Pa",
+            "density": "kg/m³",
+            "shear_factor": "-",
+        }
+        length = _num(_required(s, "length", label, "a number > 0 [m]"), f"{label}.length", "m")
+        d_o = _num(
             _required(s, "outer_diameter", label, "a number > 0 [m]"),
             f"{label}.outer_diameter",
             "m",
         )
-        d_i = _nonnegative(s.get("inner_diameter", 0.0), f"{label}.inner_diameter", "m")
-        if not d_i < d_o:
-            raise _model._bad(
-                f"{label}.inner_diameter",
-                s["inner_diameter"],
-                f"must be a number in [0, outer_diameter = {d_o:g}) [m]",
-            )
+        d_i = _num(s.get("inner_diameter", 0.0), f"{label}.inner_diameter", "m")
         mat = {
-            k: _model._positive(s.get(k, STEEL[k]), f"{label}.{k}", u)
-            for k, u in (("youngs_modulus", "Pa"), ("shear_modulus", "Pa"), ("density", "kg/m³"))
+            k: _num(s.get(k, STEEL[k]), f"{label}.{k}", units[k])
+            for k in ("youngs_modulus", "shear_modulus", "density")
         }
         sf = None
         if "shear_factor" in s:
-            sf = _model._positive(s["shear_factor"], f"{label}.shear_factor", "-")
+            sf = _num(s["shear_factor"], f"{label}.shear_factor", "-")
         count = _integer(s.get("count", 1), f"{label}.count", 1, MAX_SEGMENTS)
-        seg = ShaftSegment(length, d_o, d_i, shear_factor=sf, **mat)
+        seg = _model.built(
+            lambda: ShaftSegment(length, d_o, d_i, shear_factor=sf, **mat),  # noqa: B023
+            label,
+            s,
+            units,
+        )
         segments.extend([seg] * count)
     if len(segments) > MAX_SEGMENTS:
         raise ModelError(
@@ -452,11 +455,12 @@ def _rotor(data: dict, where: str):
         node = _integer(
             _required(d, "node", label, f"an integer in [0, {n_max}]"), f"{label}.node", 0, n_max
         )
+        units = {"mass": "kg", "diametral_inertia": "kg·m²", "polar_inertia": "kg·m²"}
         vals = {
-            k: _nonnegative(_required(d, k, label, f"a number >= 0 [{u}]"), f"{label}.{k}", u)
-            for k, u in (("mass", "kg"), ("diametral_inertia", "kg·m²"), ("polar_inertia", "kg·m²"))
+            k: _num(_required(d, k, label, f"a number >= 0 [{u}]"), f"{label}.{k}", u)
+            for k, u in units.items()
         }
-        disks.append(Disk(node, **vals))
+        disks.append(_model.built(lambda: Disk(node, **vals), label, d, units))  # noqa: B023
 
     if "bearing" not in data:
         raise ModelError(f"{where}has no [[bearing]] tables (kind = 'rotor': one per journal)")
@@ -487,6 +491,9 @@ def _rotor(data: dict, where: str):
         try:
             spec = _any_bearing(b, label)
         except ModelError as e:
+            if "is not a known key" not in str(e):
+                raise
+            # the valid keys of a rotor's bearing table include its placement
             raise ModelError(f"{e} (and node, pedestal)") from None
         specs.append(spec)
         bearings.append(_build_bearing(spec, label))
