@@ -18,7 +18,10 @@ on, compile time excluded from the timings and reported apart.
    - ROSS 3.1 `ross.PlainJournal` (two 160° lands, axial grooves at 0° and 180°), isoviscous,
      Reynolds/Swift–Stieber cavitation, 120 circumferential × 40 axial elements per land, against
      rotorjax `PlainBearing(grooves=(0, π), groove_width=20°, grid=(40, 120))` with Gümbel
-     cavitation. Target ≥ 1000×.
+     cavitation. Target ≥ 1000×. Also against the same with `cavitation="reynolds"`, and (forces
+     and coefficients only, untimed) against the loaded land alone, `PartialArcBearing` 190°–350°:
+     ROSS zeroes the upper land at this state (see `ross_peer.py`). ROSS's outputs carry the exact
+     correction of its cross-film quadrature (`ross_peer.py`, `cross_film_factor`).
    - ROSS 2.3 legacy `FluidFlow` (dense finite differences, Gümbel clip), plain 360° bearing,
      41 × 121 grid points = 40 × 120 intervals, against rotorjax `PlainBearing(grid=(40, 120))`.
 3. throughput: `jax.vmap` over 10,000 states (lemon bore, 16×64), force evaluations per second,
@@ -51,7 +54,7 @@ jax.config.update("jax_enable_x64", True)
 import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 
-from rotorjax.bearing import LemonBoreBearing, PlainBearing  # noqa: E402
+from rotorjax.bearing import LemonBoreBearing, PartialArcBearing, PlainBearing  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 ENVS = HERE / ".envs"
@@ -320,6 +323,24 @@ def bench_vs_ross31(repeats, ross_repeats):
     )
     rj_rey, retime_rey = bench_rotorjax_fkc(b_rey, repeats)
     res["rotorjax_reynolds"] = dict(api="the same, cavitation='reynolds'", **rj_rey)
+    # ROSS's film at this state: ROSS zeroes the upper land (10°–170°), whose thinnest film is at
+    # its leading edge (its `full_cavitate` rule), where Swift–Stieber re-pressurises the land's
+    # converging half. The like-for-like rotorjax film is the loaded land alone. Untimed.
+    b_land = PartialArcBearing(
+        **GEOM,
+        pads=(np.deg2rad(190.0), np.deg2rad(350.0)),
+        grid=(40, 120),
+        cavitation="reynolds",
+    )
+    F_l, K_l, C_l = force_and_coefficients_fn()(
+        b_land, jnp.asarray([EX * C, EY * C, 0.0, 0.0]), jnp.asarray(OMEGA)
+    )
+    rj_land = dict(
+        api="PartialArcBearing(pads=(190°, 350°), grid=(40, 120), cavitation='reynolds')",
+        force=np.asarray(F_l).tolist(),
+        coefficients={k: float(v) for k, v in as_coeffs(K_l, C_l).items()},
+    )
+    res["rotorjax_reynolds_loaded_land"] = rj_land
     ross, err = run_peer("ross31", "plainjournal", params)
     retime()
     retime_rey()
@@ -336,6 +357,7 @@ def bench_vs_ross31(repeats, ross_repeats):
     )
     res["target_reynolds"] = 300.0
     res["agreement_reynolds"] = compare(rj_rey, ross)
+    res["agreement_reynolds_loaded_land"] = compare(rj_land, ross)
     return res
 
 
@@ -616,15 +638,23 @@ def table(res):
                     f"{fmt_t(ross['force_median_s'])} vs {fmt_t(r['rotorjax']['force_s'])}",
                 )
             )
-        cr = r["agreement"]["coefficient_ratio_ross_over_rotorjax"]
-        rows.append(
-            (
-                "2  coefficient ratios ROSS/rotorjax",
-                "",
-                "",
-                " ".join(f"{k}={v:.2f}" for k, v in cr.items() if v is not None),
+        for agree, which in (
+            ("agreement", ""),
+            ("agreement_reynolds", ", rotorjax Reynolds"),
+            ("agreement_reynolds_loaded_land", ", rotorjax Reynolds, loaded land"),
+        ):
+            if agree not in r:
+                continue
+            cr = r[agree]["coefficient_ratio_ross_over_rotorjax"]
+            rows.append(
+                (
+                    f"2  ROSS/rotorjax{which}",
+                    "",
+                    "",
+                    f"|F| {r[agree]['force_ratio_ross_over_rotorjax']:.3f} "
+                    + " ".join(f"{k}={v:.3f}" for k, v in cr.items() if v is not None),
+                )
             )
-        )
     t = res["throughput"]
     rows.append(
         (

@@ -16,6 +16,24 @@ and ignored by `bench_bearing.py`, which reads only the marked line.
   Reynolds (Swift–Stieber) cavitation as ROSS implements it (clamp to the cavitation pressure in
   the banded solve). The first construction compiles ROSS's numba kernels (cached on disk after the
   first ever run) and is reported apart from the timed repeats.
+
+  Cross-film quadrature. ROSS solves the generalised (Safar–Szeri) Reynolds equation even when
+  isoviscous: its Poiseuille coefficient is a double integral across the film taken by the
+  trapezoidal rule over the `total_ey_film` radial film elements. For a uniform viscosity the
+  rule gives h³/12·(1 − 1/n²) in place of h³/12 with n elements, so every pressure, the force and
+  all eight coefficients come out exactly 1/(1 − 1/n²) too large: 4/3 at n = 2 (this mode's
+  original setting, the source of the "ROSS 1.35× rotorjax" of benchmark 2a). The mode runs ROSS
+  with `ny_film` elements (default 2, ROSS's cheapest, so the timing is ROSS's fastest) and
+  reports `force` and `coefficients` multiplied by the exact factor (1 − 1/n²); the raw ROSS
+  output is kept in `force_raw` / `coefficients_raw`. Checked: ROSS's |F| × (1 − 1/n²) at n = 2,
+  4, 10, 20 agrees to 1e-5 (benchmark state), and all eight coefficients scale with it.
+
+  Unloaded lands. ROSS sets the whole pressure field of a land to zero when that land's thinnest
+  film is at its leading edge (`full_cavitate` in its film-thickness kernel; a flooded fixed pad
+  whose film only diverges and then re-converges is treated as ruptured, with no reformation).
+  At the benchmark state (x, y) = (0.2, −0.5)·c the upper land (10°–170°) is such a land: ROSS
+  gives it p ≡ 0, while a Swift–Stieber solve re-pressurises its converging second half (rotorjax,
+  peak ≈ 69 kPa).
 - `fluidflow` (ROSS 2.x): the legacy `ross.bearings.fluid_flow.FluidFlow` dense finite-difference
   solve of a plain 360° bearing with the pressure clipped at zero afterwards (Gümbel), force by
   `calculate_oil_film_force(..., force_type="numerical")` and coefficients by
@@ -39,6 +57,12 @@ def _plainjournal(p):
     from ross.bearings.plain_journal import PlainJournal
 
     mu = float(p["viscosity"])
+    ny_film = int(p.get("ny_film", 2))
+    if ny_film < 2:
+        raise ValueError(f"ny_film must be >= 2, not {ny_film}")
+    # Exact for a uniform viscosity: ROSS's trapezoidal Poiseuille coefficient over ny_film
+    # elements is (1 - 1/ny_film²) times h³/12, so its pressures are 1/(1 - 1/ny_film²) too large.
+    cross_film_factor = 1.0 - 1.0 / ny_film**2
     t_supply = 313.15
     # A flat two-point law (same viscosity at both temperatures): exactly isoviscous.
     lubricant = dict(
@@ -68,7 +92,9 @@ def _plainjournal(p):
         initial_position=(float(p["ex"]), float(p["ey"])),
         total_ex_film=int(p["nx"]),
         total_ez_film=int(p["nz"]),
-        total_ey_film=2,  # radial film mesh: unused by the isoviscous solve
+        # Radial film elements: they set the cross-film quadrature of the Poiseuille term even
+        # when isoviscous (see the module docstring); the factor below undoes its exact error.
+        total_ey_film=ny_film,
         total_ey_pad=2,
     )
 
@@ -85,7 +111,8 @@ def _plainjournal(p):
         t0 = time.perf_counter()
         b, out = run()
         times.append(time.perf_counter() - t0)
-    coeffs = {k: float(np.ravel(getattr(b, k))[0]) for k in COEFFS}
+    coeffs_raw = {k: float(np.ravel(getattr(b, k))[0]) for k in COEFFS}
+    force_raw = [float(out["fx_hydro"][0]), float(out["fy_hydro"][0])]
     return dict(
         api="ross.PlainJournal",
         kwargs={
@@ -94,10 +121,14 @@ def _plainjournal(p):
             if k != "lubricant"
         },
         lubricant=lubricant,
-        force=[float(out["fx_hydro"][0]), float(out["fy_hydro"][0])],
+        force=[cross_film_factor * f for f in force_raw],
         eccentricity=float(out["eccentricity"][0]),
         attitude=float(out["attitude"][0]),
-        coefficients=coeffs,
+        coefficients={k: cross_film_factor * v for k, v in coeffs_raw.items()},
+        force_raw=force_raw,
+        coefficients_raw=coeffs_raw,
+        cross_film_elements=ny_film,
+        cross_film_factor=cross_film_factor,
         first_call_s=first,
         force_and_coefficients_s=times,
     )
