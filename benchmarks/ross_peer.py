@@ -21,8 +21,7 @@ and ignored by `bench_bearing.py`, which reads only the marked line.
   isoviscous: its Poiseuille coefficient is a double integral across the film taken by the
   trapezoidal rule over the `total_ey_film` radial film elements. For a uniform viscosity the
   rule gives h³/12·(1 − 1/n²) in place of h³/12 with n elements, so every pressure, the force and
-  all eight coefficients come out exactly 1/(1 − 1/n²) too large: 4/3 at n = 2 (this mode's
-  original setting, the source of the "ROSS 1.35× rotorjax" of benchmark 2a). The mode runs ROSS
+  all eight coefficients come out exactly 1/(1 − 1/n²) too large: 4/3 at n = 2. The mode runs ROSS
   with `ny_film` elements (default 2, ROSS's cheapest, so the timing is ROSS's fastest) and
   reports `force` and `coefficients` multiplied by the exact factor (1 − 1/n²); the raw ROSS
   output is kept in `force_raw` / `coefficients_raw`. Checked: ROSS's |F| × (1 − 1/n²) at n = 2,

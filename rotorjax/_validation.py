@@ -31,6 +31,13 @@ class FieldError(ValueError):
         self.rule_deg = rule_deg
         super().__init__(f"{field} = {value!r} is invalid: {rule}")
 
+    def __reduce__(self):
+        return _field_error, (self.field, self.value, self.rule, self.rule_deg)
+
+
+def _field_error(field, value, rule, rule_deg):
+    return FieldError(field, value, rule, rule_deg=rule_deg)
+
 
 def is_concrete(x) -> bool:
     """True when `x` holds a value now (not a tracer)."""

@@ -63,7 +63,7 @@ def test_overload_and_units_slip_are_warned(capsys):
     message = next(w["message"] for w in doc["warnings"] if w["code"] == "h_min")
     assert "< the limit 15 µm" in message
     assert main(["bearing", "--h-min-limit", "-1"]) == 2
-    assert "--h-min-limit = '-1' is invalid: must be a film [m] > 0" in capsys.readouterr().err
+    assert "--h-min-limit = -1 is invalid: must be a film [m] > 0" in capsys.readouterr().err
     assert main(["bearing", "--h-min-limit", "1.5c"]) == 2
     assert "a fraction of c_b must lie in (0, 1)" in capsys.readouterr().err
 

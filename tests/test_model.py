@@ -2,6 +2,7 @@
 example and every bearing type; the schema documents exactly the keys the loader accepts."""
 
 import copy
+import pickle
 import tomllib
 from pathlib import Path
 
@@ -284,58 +285,59 @@ def test_schema_markdown_lists_every_key():
 # Errors.
 
 
-# A bad value for each checked bearing key: (bearing table, the key, the file's value).
+# A bad value for each checked bearing key: (bearing table, the key, the file's value, or None to
+# skip the value check; "default" marks a key left to its default that the others make invalid).
+TP = {"type": "tilting-pad", "pad_mass": 1.0, "pad_inertia": 1e-3}
 BAD_BEARING_FIELDS = [
     ({"type": "lemon", "radius": -0.1}, "radius", -0.1),
+    ({"type": "lemon", "length": 0.0}, "length", 0.0),
+    ({"type": "lemon", "clearance": -1e-4}, "clearance", -1e-4),
     ({"type": "lemon", "viscosity": 0.0}, "viscosity", 0.0),
+    ({"type": "short", "radius": -0.1}, "radius", -0.1),
     ({"type": "lemon", "preload": 1.2}, "preload", 1.2),
     ({"type": "lemon", "pads": [[10.0, 170.0], [150.0, 350.0]]}, "pads", None),
     ({"type": "partial", "pads": [[10.0, 100.0], [200.0, 300.0]]}, "pads", None),
     ({"type": "plain", "grooves": [0.0, 360.0]}, "grooves", None),
+    ({"type": "plain", "grooves": [10.0, 370.0]}, "grooves", None),
     ({"type": "plain", "grooves": [0.0, 180.0], "groove_width": 200.0}, "groove_width", 200.0),
     ({"type": "offset", "offset": 2e-4}, "offset", 2e-4),
     ({"type": "lemon", "grid": [1, 32]}, "grid", None),
     ({"type": "lemon", "cavitation": "jfo"}, "cavitation", "jfo"),
-    (
-        {
-            "type": "tilting-pad",
-            "n_pads": 4,
-            "pad_arc": 100.0,
-            "pad_mass": 1.0,
-            "pad_inertia": 1e-3,
-        },
-        "pad_arc",
-        100.0,
-    ),
-    (
-        {"type": "tilting-pad", "pivot_offset": 1.5, "pad_mass": 1.0, "pad_inertia": 1e-3},
-        "pivot_offset",
-        1.5,
-    ),
-    ({"type": "tilting-pad", "pad_mass": -1.0, "pad_inertia": 1e-3}, "pad_mass", -1.0),
+    ({**TP, "n_pads": 0}, "n_pads", 0),
+    ({**TP, "n_pads": 4, "pad_arc": 100.0}, "pad_arc", 100.0),
+    ({**TP, "n_pads": 6}, "pad_arc", "default"),  # the default 72° pads overlap 6 times round
+    ({**TP, "pivot_offset": 1.5}, "pivot_offset", 1.5),
+    ({**TP, "pad_mass": -1.0}, "pad_mass", -1.0),
+    ({**TP, "pad_inertia": 0.0}, "pad_inertia", 0.0),
+    ({**TP, "pad_thickness": -1e-3}, "pad_thickness", -1e-3),
+    ({**TP, "pivot_stiffness": -1e8}, "pivot_stiffness", -1e8),
 ]
 
 
 @pytest.mark.parametrize(
-    ("table", "key", "value"), BAD_BEARING_FIELDS, ids=[b[1] for b in BAD_BEARING_FIELDS]
+    ("table", "key", "value"),
+    BAD_BEARING_FIELDS,
+    ids=[f"{b[0]['type']}-{b[1]}" for b in BAD_BEARING_FIELDS],
 )
 def test_bearing_fields_are_checked_once_by_the_class(table, key, value, monkeypatch):
     """The model layer parses; the bearing class checks. A bad field reaches the file's user as
-    the class's own rule (in degrees for an angle), under the file key that set it: the check
-    exists once, in the library, and the message is the class's `FieldError` for that field."""
+    the class's own rule (in degrees for an angle), under the file key that set it (or as the
+    default, in the file's units): the check exists once, in the library, and the message is the
+    class's `FieldError` for that field."""
     from rotorjax._validation import FieldError
 
     with pytest.raises(M.ModelError) as caught:
         M.load({"bearing": table})
     text = str(caught.value)
-    assert text.startswith(f"model: bearing.{key} = "), text
-    if value is not None:
+    if value == "default":
+        assert text.startswith(f"default {key} = 72.0 is invalid: "), text
+    else:
+        assert text.startswith(f"model: bearing.{key} = "), text
+    if value is not None and value != "default":
         assert text.startswith(f"model: bearing.{key} = {value!r} is invalid: "), text
     # With the class's check skipped, the file reads without complaint (the model layer checks
     # nothing itself), and building the class raises its FieldError for that field, with the
     # rule the file's message carries.
-    from rotorjax.model import _bearing
-
     monkeypatch.setattr(_bearing, "_checked_by_the_class", lambda spec, get: None)
     model = M.read({"bearing": table})
     with pytest.raises(FieldError) as direct:
@@ -343,6 +345,9 @@ def test_bearing_fields_are_checked_once_by_the_class(table, key, value, monkeyp
     assert direct.value.field == key
     rule = direct.value.rule_deg or direct.value.rule
     assert rule in text, (rule, text)
+    # A FieldError survives pickling (a worker process's error reaches its parent whole).
+    again = pickle.loads(pickle.dumps(direct.value))
+    assert (again.field, again.rule, str(again)) == (key, direct.value.rule, str(direct.value))
 
 
 @pytest.mark.parametrize(
@@ -352,11 +357,13 @@ def test_bearing_fields_are_checked_once_by_the_class(table, key, value, monkeyp
         ("segment", 0, "inner_diameter", 1.0, "must be < outer_diameter = 0.1 [m]"),
         ("disk", 0, "mass", -3.0, "must be >= 0 (and finite) [kg]"),
         ("bearing", 0, "preload", 1.5, "must lie in [0, 1)"),
+        ("unbalance", 0, "magnitude", -1e-3, "must be >= 0 (and finite) [kg·m]"),
     ],
 )
 def test_rotor_tables_are_checked_by_the_classes(table, index, key, value, rule):
-    """The rotor's segments, disks and bearings: the message is the class's rule (ShaftSegment,
-    Disk, LemonBoreBearing) under the table's key, with the value as written."""
+    """The rotor's segments, disks, bearings and unbalance: the message is the class's rule
+    (ShaftSegment, Disk, LemonBoreBearing, Unbalance) under the table's key, with the value as
+    written."""
     data = tomllib.loads((Path(__file__).parent.parent / "examples" / "rotor.toml").read_text())
     data[table][index][key] = value
     with pytest.raises(M.ModelError) as caught:

@@ -425,7 +425,7 @@ class PlainBearing(AbstractReynoldsBearing):
             )
         if g.size:
             g = np.sort(np.mod(g, TWO_PI))
-            if np.any(np.diff(np.append(g, g[0] + TWO_PI)) <= 0):
+            if np.any(np.diff(np.append(g, g[0] + TWO_PI)) <= 1e-12):
                 raise v.FieldError(
                     "grooves",
                     list(grooves),
@@ -638,7 +638,8 @@ class OffsetHalvesBearing(AbstractReynoldsBearing):
             "offset",
             off,
             ~(ratio < 1.0),
-            "must be smaller in size than the clearance: |offset| < c_b",
+            f"must be smaller in size than the clearance: |offset| < c_b = "
+            f"{v.fmt_value(self.clearance)} m",
         )
         self.pads = _validate_pads("pads", pads)
 

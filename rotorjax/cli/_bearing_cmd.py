@@ -423,11 +423,11 @@ def _h_min_limit(text):
         value = math.nan
     if ratio and not (0 < value < 1):
         raise _model.ModelError(
-            f"--h-min-limit = {text!r} is invalid: a fraction of c_b must lie in (0, 1), e.g. 0.1c"
+            f"--h-min-limit = {text} is invalid: a fraction of c_b must lie in (0, 1), e.g. 0.1c"
         )
     if not ratio and not (math.isfinite(value) and value > 0):
         raise _model.ModelError(
-            f"--h-min-limit = {text!r} is invalid: must be a film [m] > 0 (e.g. 10e-6) or a "
+            f"--h-min-limit = {text} is invalid: must be a film [m] > 0 (e.g. 10e-6) or a "
             "fraction of c_b (e.g. 0.1c)"
         )
     return (None, value) if ratio else (value, None)

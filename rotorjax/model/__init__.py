@@ -17,7 +17,8 @@ A bearing table is parsed here and checked by its class: the class raises a
 the value as written) that set it, with the rule in the file's units. The load and speed go
 through the library's own positivity check the same way.
 
-This layer imports JAX only when it builds or writes an object, so the CLI's `--help` stays fast.
+This layer imports JAX only when it builds or writes an object (reading a bearing table builds its
+class, which checks it), so the CLI's `--help` stays fast.
 """
 
 from __future__ import annotations

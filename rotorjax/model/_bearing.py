@@ -501,10 +501,10 @@ def _tilting_pad_fields(merged, get) -> dict[str, Any]:
     if n != int(n):
         raise _bad(label, raw, rule)
     out["n_pads"] = int(n)
-    out["pad_arc"] = _number(
-        *get("pad_arc", BEARING["pad_arc"]["default"]), "must be a number [deg]"
-    )
-    out["pivot_offset"] = _number(*get("pivot_offset", 0.5), "must be a number in (0, 1)")
+    for key, fallback in (("pad_arc", BEARING["pad_arc"]["default"]), ("pivot_offset", 0.5)):
+        unit = BEARING[key]["unit"]
+        what = BEARING[key]["doc"] + (f" [{unit}]" if unit else "")
+        out[key] = _number(*get(key, fallback), f"give the {what}")
     out["load_on_pad"] = _boolean(*get("load_on_pad", True))
     for key in ("pad_mass", "pad_inertia"):
         if key not in merged:
@@ -529,7 +529,7 @@ def _checked_by_the_class(spec: BearingSpec, get) -> None:
         spec.build()
     except FieldError as e:
         key = e.field
-        raw, label = get(key, e.value)
+        raw, label = get(key, getattr(spec, key, e.value))  # a default: the spec's (file) units
         if key in ANGLE_KEYS:
             rule = e.rule_deg or e.rule
         else:

@@ -171,8 +171,8 @@ def unbalances(data: dict, where: str, nodes) -> tuple:
         node = _node(t, label, nodes)
         if "magnitude" not in t:
             raise ModelError(f"{label}.magnitude is missing: give U = m·e >= 0 [kg·m]")
-        mag = _model._number(t["magnitude"], f"{label}.magnitude", "must be a number [kg·m]")
-        ph = _model._number(t.get("phase", 0.0), f"{label}.phase", "must be a number [deg]")
+        mag = _model._number(t["magnitude"], f"{label}.magnitude", "give U = m·e >= 0 [kg·m]")
+        ph = _model._number(t.get("phase", 0.0), f"{label}.phase", "give an angle [deg]")
         units = {"magnitude": "kg·m"}
         out.append(_model.built(lambda: Unbalance(node, mag, math.radians(ph)), label, t, units))  # noqa: B023
     return tuple(out)

@@ -116,6 +116,7 @@ from ._bearing import RPM, BearingSpec, ModelError, load_toml
 from ._schema import (
     ANALYSIS,
     DISK,
+    JEFFCOTT,
     JEFFCOTT_GROUP_KEYS,
     JEFFCOTT_SI_KEYS,
     MODEL,
@@ -219,9 +220,11 @@ def _known(table: dict, keys, label: str) -> None:
             )
 
 
-def _num(raw, label, unit) -> float:
-    """A number as written (its range is the library class's to check: `_built`)."""
-    return _model._number(raw, label, f"must be a number [{unit}]")
+def _num(raw, label, entry) -> float:
+    """A number as written, `entry` its key's schema entry (its range is the library class's to
+    check: `_model.built`)."""
+    unit = f" [{entry['unit']}]" if entry["unit"] else ""
+    return _model._number(raw, label, f"give the {entry['doc']}{unit}")
 
 
 def _integer(raw, label, lo, hi=None) -> int:
@@ -247,10 +250,10 @@ def _pedestal(table: dict, label: str):
     vals = {}
     for key, unit in units.items():
         raw = _required(table, key, label, f"a number > 0 [{unit}]")
-        vals[key] = _num(raw, f"{label}.{key}", unit)
+        vals[key] = _num(raw, f"{label}.{key}", PEDESTAL[key])
     for key in ("damping_x", "damping_y"):
         units[key] = "N·s/m"
-        vals[key] = _num(table.get(key, 0.0), f"{label}.{key}", "N·s/m")
+        vals[key] = _num(table.get(key, 0.0), f"{label}.{key}", PEDESTAL[key])
     return _model.built(lambda: Pedestal(**vals), label, table, units)
 
 
@@ -380,7 +383,7 @@ def _jeffcott(data: dict, where: str):
         units = {"disk_mass": "kg", "journal_mass": "kg", "shaft_stiffness": "N/m"}
         for key, unit in units.items():
             raw = _required(t, key, label, f"a number > 0 [{unit}] (or use gamma, stiffness_bar)")
-            vals[key] = _num(raw, f"{label}.{key}", unit)
+            vals[key] = _num(raw, f"{label}.{key}", JEFFCOTT[key])
         spec = _any_bearing(braw, blabel)
         bearing = _build_bearing(spec, blabel)
         system = _model.built(
@@ -415,20 +418,24 @@ def _rotor(data: dict, where: str):
             "density": "kg/m³",
             "shear_factor": "-",
         }
-        length = _num(_required(s, "length", label, "a number > 0 [m]"), f"{label}.length", "m")
+        length = _num(
+            _required(s, "length", label, "a number > 0 [m]"), f"{label}.length", SEGMENT["length"]
+        )
         d_o = _num(
             _required(s, "outer_diameter", label, "a number > 0 [m]"),
             f"{label}.outer_diameter",
-            "m",
+            SEGMENT["outer_diameter"],
         )
-        d_i = _num(s.get("inner_diameter", 0.0), f"{label}.inner_diameter", "m")
+        d_i = _num(
+            s.get("inner_diameter", 0.0), f"{label}.inner_diameter", SEGMENT["inner_diameter"]
+        )
         mat = {
-            k: _num(s.get(k, STEEL[k]), f"{label}.{k}", units[k])
+            k: _num(s.get(k, STEEL[k]), f"{label}.{k}", SEGMENT[k])
             for k in ("youngs_modulus", "shear_modulus", "density")
         }
         sf = None
         if "shear_factor" in s:
-            sf = _num(s["shear_factor"], f"{label}.shear_factor", "-")
+            sf = _num(s["shear_factor"], f"{label}.shear_factor", SEGMENT["shear_factor"])
         count = _integer(s.get("count", 1), f"{label}.count", 1, MAX_SEGMENTS)
         seg = _model.built(
             lambda: ShaftSegment(length, d_o, d_i, shear_factor=sf, **mat),  # noqa: B023
@@ -457,7 +464,7 @@ def _rotor(data: dict, where: str):
         )
         units = {"mass": "kg", "diametral_inertia": "kg·m²", "polar_inertia": "kg·m²"}
         vals = {
-            k: _num(_required(d, k, label, f"a number >= 0 [{u}]"), f"{label}.{k}", u)
+            k: _num(_required(d, k, label, f"a number >= 0 [{u}]"), f"{label}.{k}", DISK[k])
             for k, u in units.items()
         }
         disks.append(_model.built(lambda: Disk(node, **vals), label, d, units))  # noqa: B023
