@@ -371,6 +371,26 @@ def test_rotor_tables_are_checked_by_the_classes(table, index, key, value, rule)
     assert str(caught.value) == f"{table}[{index}].{key} = {value!r} is invalid: {rule}"
 
 
+@pytest.mark.parametrize(
+    ("key", "value", "rule"),
+    [
+        ("gamma", -0.5, "must be > 0 (and finite)"),
+        ("stiffness_bar", 0.0, "must be > 0 (and finite)"),
+        ("journal_fraction", 0.6, "must lie in (0, 0.5): each journal's share m_j/M"),
+    ],
+)
+def test_groups_form_is_checked_by_the_preset(key, value, rule):
+    """The Jeffcott groups form (Γ, K̄, …): `jeffcott_from_groups` checks them (a library user
+    gets the same rule), and the file's message names the key."""
+    table = {"gamma": 0.5, "stiffness_bar": 1.0, key: value}
+    data = {"model": {"kind": "jeffcott"}, "jeffcott": table, "bearing": {"type": "lemon"}}
+    with pytest.raises(M.ModelError) as caught:
+        M.load(data)
+    assert str(caught.value).startswith(f"jeffcott.{key} = {value!r} is invalid: {rule}")
+    with pytest.raises(ValueError, match=rf"^{key} = "):
+        rj.presets.jeffcott_from_groups(**table, grid=(8, 32))
+
+
 def test_load_errors_name_the_key():
     with pytest.raises(M.ModelError, match=r"bearing\.radius = -1.0 is invalid: must be > 0"):
         M.load({"bearing": {"radius": -1.0}})

@@ -348,17 +348,13 @@ def _jeffcott(data: dict, where: str):
         kw: dict[str, Any] = {}
         for key in ("gamma", "stiffness_bar"):
             raw = _required(t, key, label, "a number > 0 [-]")
-            kw[key] = _model._positive(raw, f"{label}.{key}", "-")
-        if "rotor_mass" in t:
-            kw["rotor_mass"] = _model._positive(t["rotor_mass"], f"{label}.rotor_mass", "kg")
-        if "journal_fraction" in t:
-            rule = "must be a number in (0, 0.5) (m_j/M per journal)"
-            jf = _model._number(t["journal_fraction"], f"{label}.journal_fraction", rule)
-            if not 0 < jf < 0.5:
-                raise _model._bad(f"{label}.journal_fraction", t["journal_fraction"], rule)
-            kw["journal_fraction"] = jf
-        try:
-            system = presets.jeffcott_from_groups(
+            kw[key] = _num(raw, f"{label}.{key}", JEFFCOTT[key])
+        for key in ("rotor_mass", "journal_fraction"):
+            if key in t:
+                kw[key] = _num(t[key], f"{label}.{key}", JEFFCOTT[key])
+
+        def groups():
+            return presets.jeffcott_from_groups(
                 radius=spec.radius,
                 clearance_ratio=spec.clearance / spec.radius,
                 slenderness=spec.length / (2.0 * spec.radius),
@@ -367,7 +363,13 @@ def _jeffcott(data: dict, where: str):
                 cavitation=spec.cavitation or "gumbel",
                 **kw,
             )
+
+        units = {k: JEFFCOTT[k]["unit"] for k in JEFFCOTT_GROUP_KEYS}
+        try:
+            system = _model.built(groups, label, t, units)
         except ValueError as e:
+            if isinstance(e, ModelError):
+                raise
             raise ModelError(f"{label}: {str(e).splitlines()[0]}") from None
         spec = dataclasses.replace(spec, viscosity=float(system.bearing.viscosity))
         if pedestal is not None:

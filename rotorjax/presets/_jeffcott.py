@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .. import _dimensionless as dimensionless
+from .. import _dimensionless as dimensionless, _validation as v
 from ..bearing import LemonBoreBearing
 from ..system import JeffcottSystem, Pedestal
 
@@ -68,6 +68,16 @@ def jeffcott_from_groups(
     - `cavitation`: the finite-difference bearings' film-rupture condition (`"gumbel"`, the
       paper's, or `"reynolds"`; `rotorjax.bearing.CAVITATION_MODELS`).
     """
+    gamma = v.positive("gamma", gamma)
+    stiffness_bar = v.positive("stiffness_bar", stiffness_bar)
+    rotor_mass = v.positive("rotor_mass", rotor_mass)
+    jf, xp = v.host(v.as_float("journal_fraction", journal_fraction))
+    journal_fraction = v.check(
+        "journal_fraction",
+        journal_fraction,
+        ~((jf > 0) & (jf < 0.5)),
+        "must lie in (0, 0.5): each journal's share m_j/M of the rotor mass",
+    )
     c = clearance_ratio * radius
     length = 2.0 * radius * slenderness
     mu = dimensionless.viscosity_from_gamma(gamma, radius, length, rotor_mass, c)
