@@ -409,10 +409,15 @@ def _number(raw, label, rule) -> float:
 
 
 def _positive(raw, label, unit) -> float:
-    rule = f"must be a number > 0 [{unit}]"
-    x = _number(raw, label, rule)
-    if not x > 0:
-        raise _bad(label, raw, rule)
+    """A number > 0 under `label`, by the library's own check (`_validation.positive`), its rule
+    shown with `unit`."""
+    from .. import _validation as v
+
+    x = _number(raw, label, f"must be a number > 0 [{unit}]")
+    try:
+        v.positive(label, x)
+    except v.FieldError as e:
+        raise _bad(label, raw, f"{e.rule} [{unit}]") from None
     return x
 
 
@@ -555,18 +560,6 @@ def built(build, label: str, table: dict, units: dict):
         raise _bad(f"{label}.{key}", raw, rule) from None
 
 
-def _checked_positive(raw, label, key, unit) -> float:
-    """A number > 0, by the same check the library applies to `key` (`_validation.positive`)."""
-    from .. import _validation as v
-
-    x = _number(raw, label, f"must be a number > 0 [{unit}]")
-    try:
-        v.positive(key, x)
-    except v.FieldError as e:
-        raise _bad(label, raw, f"{e.rule} [{unit}]") from None
-    return x
-
-
 # ---------------------------------------------------------------------------------------------
 
 
@@ -658,7 +651,7 @@ def resolve(*layers: Layer) -> tuple[BearingSpec, OperatingPoint]:
             f"{MAX_CLEARANCE_RATIO * radius:.4g} m (thin film, c_b/R ≪ 1: is it in metres?)",
         )
 
-    load = _checked_positive(*get("load", op_default.load), "load", "N")
+    load = _positive(*get("load", op_default.load), "N")
     raw, label = get("load_angle", op_default.load_angle)
     rule = "must be a finite angle [deg], θ from +x towards +y (270 = downwards)"
     load_angle = _number(raw, label, rule)
@@ -668,12 +661,10 @@ def resolve(*layers: Layer) -> tuple[BearingSpec, OperatingPoint]:
     omegas = []
     rpm = None
     if "speed" in speed_from:
-        rpm = _checked_positive(*speed_from["speed"], "speed", "rpm")
+        rpm = _positive(*speed_from["speed"], "rpm")
         omegas.append((rpm * RPM, speed_from["speed"][1]))
     if "omega" in speed_from:
-        omegas.append(
-            (_checked_positive(*speed_from["omega"], "omega", "rad/s"), speed_from["omega"][1])
-        )
+        omegas.append((_positive(*speed_from["omega"], "rad/s"), speed_from["omega"][1]))
     if not omegas:
         omega, rpm = op_default.omega, op_default.rpm
     else:
