@@ -260,8 +260,8 @@ def test_static_performance_fields():
 def test_hopf_runs_on_the_reynolds_model():
     """The whole chain takes a Reynolds-cavitation system unchanged: `hopf` finds Ω_th where the
     least-damped mode's growth rate changes sign (stable 1% below, unstable 1% above), with a
-    whirl ratio below ½. The Swift–Stieber film moves Ω_th against Gümbel's (measured at Γ = 0.5,
-    K̄ = 1, 8×32: 777 against 675 rad/s)."""
+    whirl ratio below ½, and a transient decays at the linearisation's rate. The Swift–Stieber
+    film moves Ω_th against Gümbel's (measured at Γ = 0.5, K̄ = 1, 8×32: 777 against 675 rad/s)."""
     from rotorjax.analysis import hopf, linear_stability
     from rotorjax.presets import jeffcott_from_groups
 
@@ -272,3 +272,30 @@ def test_hopf_runs_on_the_reynolds_model():
     below = linear_stability(system, 0.99 * w).modes
     above = linear_stability(system, 1.01 * w).modes
     assert bool(below.stable) and not bool(above.stable)
+
+    # A transient on the same film: at 0.95 Ω_th a 1e-3 c_b start along the least-damped mode
+    # decays at that mode's rate σ. The film forces of the transient (the Swift–Stieber solve
+    # step by step) and the coefficients of the linearisation (implicit differentiation at the
+    # converged active set) are two computations that must agree: the peak over the last whirl
+    # period against the first is exp(σ Δt) within 2% (the start's size leaves a nonlinear part
+    # of order 1e-3; 73 samples a period resolve a peak to 0.1%).
+    from rotorjax.analysis import simulate
+
+    omega = 0.95 * w
+    st = linear_stability(system, omega)
+    lam = complex(st.modes.eigenvalues[0])
+    vec = np.asarray(st.modes.eigenvectors[:, 0])
+    q_eq = np.asarray(st.equilibrium.q)
+    jx = system.index.journal(0)[0]
+    q0 = q_eq + 1e-3 * float(system.bearing.clearance) * np.real(vec / abs(vec[jx]))
+    period = 2 * np.pi / lam.imag
+    t1 = 2.0 / abs(lam.real)
+    r = simulate(system, omega, q0, t1, saveat=np.linspace(0.0, t1, 4000))
+    assert int(r.status) == 0, r.message
+    ts = np.asarray(r.ts)
+    x = np.abs(np.asarray(r.qs)[:, jx] - q_eq[jx])
+    head, tail = ts <= period, ts >= t1 - period
+    k0, k1 = np.argmax(x[head]), np.argmax(x[tail])
+    ratio = x[tail][k1] / x[head][k0]
+    expected = np.exp(lam.real * (ts[tail][k1] - ts[head][k0]))
+    assert ratio == pytest.approx(expected, rel=0.02), (ratio, expected)
