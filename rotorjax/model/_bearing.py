@@ -408,6 +408,13 @@ def _number(raw, label, rule) -> float:
     return x
 
 
+def described_number(raw, label, entry) -> float:
+    """A number as written, its key's schema `entry` telling a value that is not one what the
+    key is (the range is the library class's to check)."""
+    unit = f" [{entry['unit']}]" if entry["unit"] else ""
+    return _number(raw, label, f"give the {entry['doc']}{unit}")
+
+
 def _positive(raw, label, unit) -> float:
     """A number > 0 under `label`, by the library's own check (`_validation.positive`), its rule
     shown with `unit`."""
@@ -507,9 +514,7 @@ def _tilting_pad_fields(merged, get) -> dict[str, Any]:
         raise _bad(label, raw, rule)
     out["n_pads"] = int(n)
     for key, fallback in (("pad_arc", BEARING["pad_arc"]["default"]), ("pivot_offset", 0.5)):
-        unit = BEARING[key]["unit"]
-        what = BEARING[key]["doc"] + (f" [{unit}]" if unit else "")
-        out[key] = _number(*get(key, fallback), f"give the {what}")
+        out[key] = described_number(*get(key, fallback), BEARING[key])
     out["load_on_pad"] = _boolean(*get("load_on_pad", True))
     for key in ("pad_mass", "pad_inertia"):
         if key not in merged:
@@ -533,31 +538,34 @@ def _checked_by_the_class(spec: BearingSpec, get) -> None:
     try:
         spec.build()
     except FieldError as e:
-        key = e.field
-        raw, label = get(key, getattr(spec, key, e.value))  # a default: the spec's (file) units
-        if key in ANGLE_KEYS:
-            rule = e.rule_deg or e.rule
-        else:
-            unit = None if key == "grid" else BEARING.get(key, {}).get("unit")
-            rule = e.rule if not unit or "[" in e.rule else f"{e.rule} [{unit}]"
-        shown = repr(raw) if key == "cavitation" and isinstance(raw, str) else raw
-        raise _bad(label, shown, rule) from None
+        raw, label = get(e.field, getattr(spec, e.field, e.value))  # a default: in file units
+        if e.field == "cavitation" and isinstance(raw, str):
+            raw = repr(raw)
+        raise _mapped(e, e.field, label, raw, None if e.field == "grid" else BEARING) from None
 
 
-def built(build, label: str, table: dict, units: dict):
+def built(build, label: str, table: dict, schema: dict):
     """`build()`, a library constructor that checks its fields, with a bad field's
     `rotorjax._validation.FieldError` re-raised as a `ModelError` under `label.key`, with the
-    value as written in `table` and the unit from `units`."""
+    value as written in `table` and the unit from the table's `schema`."""
     from .._validation import FieldError
 
     try:
         return build()
     except FieldError as e:
         key = e.field.split()[-1]  # "pedestal mass_x" → mass_x
-        raw = table.get(key, e.value)
-        unit = units.get(key)
+        raise _mapped(e, key, f"{label}.{key}", table.get(key, e.value), schema) from None
+
+
+def _mapped(e, key: str, label: str, raw, schema: dict | None) -> ModelError:
+    """A class's `FieldError` for `key` as a file's `ModelError`: the rule in degrees for an
+    angle, else with the key's unit from `schema` (None: no unit)."""
+    if key in ANGLE_KEYS and e.rule_deg:
+        rule = e.rule_deg
+    else:
+        unit = None if schema is None else schema.get(key, {}).get("unit")
         rule = e.rule if not unit or "[" in e.rule else f"{e.rule} [{unit}]"
-        raise _bad(f"{label}.{key}", raw, rule) from None
+    return _bad(label, raw, rule)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -602,10 +610,7 @@ def resolve(*layers: Layer) -> tuple[BearingSpec, OperatingPoint]:
         return merged.get(key, (fallback, f"default {key}"))
 
     def number(key, fallback):
-        # A value that is not a number: say what the key is (its range is the class's to check).
-        unit = BEARING[key]["unit"]
-        what = BEARING[key]["doc"] + (f" [{unit}]" if unit else "")
-        return _number(*get(key, fallback), f"give the {what}")
+        return described_number(*get(key, fallback), BEARING[key])
 
     radius = number("radius", default.radius)
     length = number("length", default.length)

@@ -173,8 +173,13 @@ def unbalances(data: dict, where: str, nodes) -> tuple:
             raise ModelError(f"{label}.magnitude is missing: give U = m·e >= 0 [kg·m]")
         mag = _model._number(t["magnitude"], f"{label}.magnitude", "give U = m·e >= 0 [kg·m]")
         ph = _model._number(t.get("phase", 0.0), f"{label}.phase", "give an angle [deg]")
-        units = {"magnitude": "kg·m"}
-        out.append(_model.built(lambda: Unbalance(node, mag, math.radians(ph)), label, t, units))  # noqa: B023
+        unbalance = _model.built(
+            lambda: Unbalance(node, mag, math.radians(ph)),  # noqa: B023
+            label,
+            t,
+            UNBALANCE,
+        )
+        out.append(unbalance)
     return tuple(out)
 
 

@@ -220,11 +220,7 @@ def _known(table: dict, keys, label: str) -> None:
             )
 
 
-def _num(raw, label, entry) -> float:
-    """A number as written, `entry` its key's schema entry (its range is the library class's to
-    check: `_model.built`)."""
-    unit = f" [{entry['unit']}]" if entry["unit"] else ""
-    return _model._number(raw, label, f"give the {entry['doc']}{unit}")
+_num = _model.described_number
 
 
 def _integer(raw, label, lo, hi=None) -> int:
@@ -246,15 +242,13 @@ def _pedestal(table: dict, label: str):
     from ..system import Pedestal
 
     _known(table, PEDESTAL_KEYS, label)
-    units = {"mass_x": "kg", "mass_y": "kg", "stiffness_x": "N/m", "stiffness_y": "N/m"}
     vals = {}
-    for key, unit in units.items():
-        raw = _required(table, key, label, f"a number > 0 [{unit}]")
+    for key in ("mass_x", "mass_y", "stiffness_x", "stiffness_y"):
+        raw = _required(table, key, label, f"a number > 0 [{PEDESTAL[key]['unit']}]")
         vals[key] = _num(raw, f"{label}.{key}", PEDESTAL[key])
     for key in ("damping_x", "damping_y"):
-        units[key] = "N·s/m"
         vals[key] = _num(table.get(key, 0.0), f"{label}.{key}", PEDESTAL[key])
-    return _model.built(lambda: Pedestal(**vals), label, table, units)
+    return _model.built(lambda: Pedestal(**vals), label, table, PEDESTAL)
 
 
 def _bearing(table: dict, label: str) -> BearingSpec:
@@ -364,9 +358,8 @@ def _jeffcott(data: dict, where: str):
                 **kw,
             )
 
-        units = {k: JEFFCOTT[k]["unit"] for k in JEFFCOTT_GROUP_KEYS}
         try:
-            system = _model.built(groups, label, t, units)
+            system = _model.built(groups, label, t, JEFFCOTT)
         except ValueError as e:
             if isinstance(e, ModelError):
                 raise
@@ -382,14 +375,14 @@ def _jeffcott(data: dict, where: str):
             )
     else:
         vals = {}
-        units = {"disk_mass": "kg", "journal_mass": "kg", "shaft_stiffness": "N/m"}
-        for key, unit in units.items():
+        for key in JEFFCOTT_SI_KEYS:
+            unit = JEFFCOTT[key]["unit"]
             raw = _required(t, key, label, f"a number > 0 [{unit}] (or use gamma, stiffness_bar)")
             vals[key] = _num(raw, f"{label}.{key}", JEFFCOTT[key])
         spec = _any_bearing(braw, blabel)
         bearing = _build_bearing(spec, blabel)
         system = _model.built(
-            lambda: presets.jeffcott(**vals, bearing=bearing, pedestal=pedestal), label, t, units
+            lambda: presets.jeffcott(**vals, bearing=bearing, pedestal=pedestal), label, t, JEFFCOTT
         )
     return system, (spec, spec), (1, 1)
 
@@ -411,15 +404,6 @@ def _rotor(data: dict, where: str):
         if not isinstance(s, dict):
             raise ModelError(f"{label} must be a table, got {s!r}")
         _known(s, SEGMENT_KEYS, label)
-        units = {
-            "length": "m",
-            "outer_diameter": "m",
-            "inner_diameter": "m",
-            "youngs_modulus": "Pa",
-            "shear_modulus": "Pa",
-            "density": "kg/m³",
-            "shear_factor": "-",
-        }
         length = _num(
             _required(s, "length", label, "a number > 0 [m]"), f"{label}.length", SEGMENT["length"]
         )
@@ -443,7 +427,7 @@ def _rotor(data: dict, where: str):
             lambda: ShaftSegment(length, d_o, d_i, shear_factor=sf, **mat),  # noqa: B023
             label,
             s,
-            units,
+            SEGMENT,
         )
         segments.extend([seg] * count)
     if len(segments) > MAX_SEGMENTS:
@@ -464,12 +448,15 @@ def _rotor(data: dict, where: str):
         node = _integer(
             _required(d, "node", label, f"an integer in [0, {n_max}]"), f"{label}.node", 0, n_max
         )
-        units = {"mass": "kg", "diametral_inertia": "kg·m²", "polar_inertia": "kg·m²"}
         vals = {
-            k: _num(_required(d, k, label, f"a number >= 0 [{u}]"), f"{label}.{k}", DISK[k])
-            for k, u in units.items()
+            k: _num(
+                _required(d, k, label, f"a number >= 0 [{DISK[k]['unit']}]"),
+                f"{label}.{k}",
+                DISK[k],
+            )
+            for k in ("mass", "diametral_inertia", "polar_inertia")
         }
-        disks.append(_model.built(lambda: Disk(node, **vals), label, d, units))  # noqa: B023
+        disks.append(_model.built(lambda: Disk(node, **vals), label, d, DISK))  # noqa: B023
 
     if "bearing" not in data:
         raise ModelError(f"{where}has no [[bearing]] tables (kind = 'rotor': one per journal)")

@@ -71,7 +71,7 @@ def jeffcott_from_groups(
     gamma = v.positive("gamma", gamma)
     stiffness_bar = v.positive("stiffness_bar", stiffness_bar)
     rotor_mass = v.positive("rotor_mass", rotor_mass)
-    jf, xp = v.host(v.as_float("journal_fraction", journal_fraction))
+    jf, _ = v.host(v.as_float("journal_fraction", journal_fraction))
     journal_fraction = v.check(
         "journal_fraction",
         journal_fraction,
