@@ -65,7 +65,9 @@ def test_overload_and_units_slip_are_warned(capsys):
     assert main(["bearing", "--h-min-limit", "-1"]) == 2
     assert "--h-min-limit = -1 is invalid: must be a film [m] > 0" in capsys.readouterr().err
     assert main(["bearing", "--h-min-limit", "1.5c"]) == 2
-    assert "a fraction of c_b must lie in (0, 1)" in capsys.readouterr().err
+    assert "--h-min-limit = 1.5c is invalid: must be a fraction of c_b in (0, 1)" in (
+        capsys.readouterr().err
+    )
 
 
 class _Result:

@@ -40,6 +40,16 @@ no pressure (the solve leaves such a pad at the edge of its pressure-free tilts,
 load of round-off size)."""
 
 
+def checked_h_min_ratio(ratio) -> float:
+    """The film limit as a fraction of c_b, in (0, 1). **Raises** `FieldError` otherwise."""
+    from .._validation import FieldError
+
+    r = float(ratio)
+    if not (math.isfinite(r) and 0 < r < 1):
+        raise FieldError("h_min_ratio", ratio, "must be a fraction of c_b in (0, 1)")
+    return r
+
+
 def unloaded_pads(bearing, result) -> np.ndarray:
     """Per pad of a tilting-pad bearing at its `StaticResult`, True where the film carries no
     pressure (radial load ≤ `UNLOADED_PAD_FRACTION` of the load)."""
@@ -88,12 +98,7 @@ def sanity_warnings(
             f"h_min_limit = {h_min_limit!r} and h_min_ratio = {h_min_ratio!r}: give one of the two"
         )
     if h_min_ratio is not None:
-        ratio = float(h_min_ratio)
-        if not (math.isfinite(ratio) and 0 < ratio < 1):
-            raise ValueError(
-                f"h_min_ratio = {h_min_ratio!r} is invalid: must be a fraction of c_b in (0, 1)"
-            )
-        limit = ratio * float(bearing.clearance)
+        limit = checked_h_min_ratio(h_min_ratio) * float(bearing.clearance)
     else:
         limit = H_MIN_LIMIT if h_min_limit is None else float(h_min_limit)
     h_min = float(result.h_min)

@@ -421,16 +421,22 @@ def _h_min_limit(text):
         value = float(raw[:-1] if ratio else raw)
     except ValueError:
         value = math.nan
-    if ratio and not (0 < value < 1):
-        raise _model.ModelError(
-            f"--h-min-limit = {text} is invalid: a fraction of c_b must lie in (0, 1), e.g. 0.1c"
-        )
-    if not ratio and not (math.isfinite(value) and value > 0):
+    if ratio:
+        from .._validation import FieldError
+        from ..bearing._checks import checked_h_min_ratio
+
+        try:
+            return None, checked_h_min_ratio(value)
+        except FieldError as e:
+            raise _model.ModelError(
+                f"--h-min-limit = {text} is invalid: {e.rule}, e.g. 0.1c"
+            ) from None
+    if not (math.isfinite(value) and value > 0):
         raise _model.ModelError(
             f"--h-min-limit = {text} is invalid: must be a film [m] > 0 (e.g. 10e-6) or a "
             "fraction of c_b (e.g. 0.1c)"
         )
-    return (None, value) if ratio else (value, None)
+    return value, None
 
 
 def run(args) -> int:
