@@ -98,7 +98,7 @@ def first_failure(bucket) -> jax.Array:
     return jnp.where(jnp.any(bads), jnp.argmax(bads) + 1, 0).astype(jnp.int32)
 
 
-def check(name: str, value, bad, message: str, *, error=None) -> jax.Array:
+def check(name: str, value, bad, message: str, *, error=None, shown=None) -> jax.Array:
     """Raise (concrete) or attach `eqx.error_if` (traced) where `bad` holds; inside
     `collected_checks`, a traced check is recorded there instead.
 
@@ -109,10 +109,14 @@ def check(name: str, value, bad, message: str, *, error=None) -> jax.Array:
     - `message`: the valid range, e.g. "must be > 0".
     - `error`: what a concrete failure raises, called with the text (default: a `FieldError`
       naming `name`; a failed solve passes its `rotorjax._results` error with the status bound).
+    - `shown`: the value to print, when `value` is the traced conversion of a concrete input
+      (`host_float`'s `x`); default `value`.
     """
-    if is_concrete(value) and is_concrete(bad):
+    if is_concrete(bad):  # decided now, also inside a trace of a concrete value (a default)
         if bool(np.any(np.asarray(bad))):
-            shown = np.asarray(value).tolist()
+            if shown is None:
+                shown = value if is_concrete(value) else "<traced>"
+            shown = np.asarray(shown).tolist() if is_concrete(shown) else shown
             if error is None:
                 raise FieldError(name, shown, message)
             raise error(f"{name} = {shown!r} is invalid: {message}")
@@ -120,6 +124,8 @@ def check(name: str, value, bad, message: str, *, error=None) -> jax.Array:
     if _COLLECTORS:
         _COLLECTORS[-1].append((bad, f"{name} is invalid: {message}"))
         return value
+    if not isinstance(value, jax.Array):  # a Python number checked against a traced rule
+        value = jnp.asarray(value)
     return eqx.error_if(value, bad, f"{name} is invalid: {message}")
 
 
@@ -130,24 +136,32 @@ def host(value):
     return (np.asarray(value), np) if is_concrete(value) else (value, jnp)
 
 
+def host_float(name: str, value):
+    """`(as_float(name, value), x, xp)`: the converted value, and the value to check with its
+    array module: the input itself on the host (NumPy) when it is concrete. Inside `jit` the
+    converted value of a Python number is traced, so a check on it would be compiled into the
+    program; a check on `x` is decided while tracing."""
+    out = as_float(name, value)
+    if is_concrete(value):
+        return out, np.asarray(value, dtype=np.result_type(np.asarray(value).dtype, float)), np
+    return out, out, jnp
+
+
 def positive(name: str, value) -> jax.Array:
-    value = as_float(name, value)
-    x, xp = host(value)
-    return check(name, value, ~((x > 0) & xp.isfinite(x)), "must be > 0 (and finite)")
+    value, x, xp = host_float(name, value)
+    return check(name, value, ~((x > 0) & xp.isfinite(x)), "must be > 0 (and finite)", shown=x)
 
 
 def nonnegative(name: str, value) -> jax.Array:
-    value = as_float(name, value)
-    x, xp = host(value)
-    return check(name, value, ~((x >= 0) & xp.isfinite(x)), "must be >= 0 (and finite)")
+    value, x, xp = host_float(name, value)
+    return check(name, value, ~((x >= 0) & xp.isfinite(x)), "must be >= 0 (and finite)", shown=x)
 
 
 def in_range(name: str, value, lo: float, hi: float, *, closed_hi: bool = False) -> jax.Array:
-    value = as_float(name, value)
-    x, _ = host(value)
+    value, x, _ = host_float(name, value)
     bad = ~((x >= lo) & ((x <= hi) if closed_hi else (x < hi)))
     bracket = "]" if closed_hi else ")"
-    return check(name, value, bad, f"must lie in [{lo:g}, {hi:g}{bracket}")
+    return check(name, value, bad, f"must lie in [{lo:g}, {hi:g}{bracket}", shown=x)
 
 
 def fmt_value(x) -> str:

@@ -66,6 +66,25 @@ def test_positive_and_nonnegative_refuse_infinity():
 
 
 # ---------------------------------------------------------------------------------------------
+# A model built inside `jit` from a traced group and constant defaults: the defaults are checked
+# while tracing (a bad one is named with its value), the traced group when the program runs.
+
+
+def test_groups_form_builds_inside_jit():
+    def viscosity(gamma, **kw):
+        system = rj.presets.jeffcott_from_groups(gamma=gamma, stiffness_bar=1.0, grid=(4, 16), **kw)
+        return system.bearings[0].viscosity
+
+    np.testing.assert_allclose(jax.jit(viscosity)(0.5), viscosity(0.5), rtol=1e-14)
+    with pytest.raises(ValueError, match=r"rotor_mass = -1.0 is invalid: must be > 0"):
+        jax.jit(lambda g: viscosity(g, rotor_mass=-1.0))(0.5)
+    with pytest.raises(ValueError, match=r"journal_fraction = 0.7 is invalid: must lie in"):
+        jax.jit(lambda g: viscosity(g, journal_fraction=0.7))(0.5)
+    with pytest.raises(Exception, match="gamma is invalid: must be > 0"):
+        jax.block_until_ready(jax.jit(viscosity)(-0.5))
+
+
+# ---------------------------------------------------------------------------------------------
 # Interfaces: min_film on every bearing, is_autonomous on every system.
 
 

@@ -7,6 +7,7 @@ import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from _jaxpr import callbacks
 from _sweep_spy import CHUNK_SPY
 
 import rotorjax as rj
@@ -208,23 +209,6 @@ def _short(point):
     return rj.presets.jeffcott(disk_mass=100.0, journal_mass=10.0, shaft_stiffness=5e7, bearing=b)
 
 
-def _callbacks(jaxpr):
-    """The host-callback primitives anywhere in a jaxpr, nested programs included."""
-    from jax.extend import core as jcore
-
-    found = []
-    for eqn in jaxpr.eqns:
-        if "callback" in eqn.primitive.name:
-            found.append(eqn.primitive.name)
-        for param in eqn.params.values():
-            for sub in param if isinstance(param, (tuple, list)) else (param,):
-                if isinstance(sub, jcore.ClosedJaxpr):
-                    found += _callbacks(sub.jaxpr)
-                elif isinstance(sub, jcore.Jaxpr):
-                    found += _callbacks(sub)
-    return found
-
-
 def test_invalid_point_is_reported_on_the_host():
     """A model check that fails at one point (a negative viscosity) is raised by `sweep` with the
     point and the check's own message; the compiled chunk carries the checks as a status, not as
@@ -242,4 +226,4 @@ def test_invalid_point_is_reported_on_the_host():
     ranges = jnp.tile(jnp.asarray([50.0, 3000.0]), (2, 1))
     program = lambda p, r: eqx.filter(_chunk(_short, p, r, 8, 2.0, "kuznetsov"), eqx.is_array)
     jaxpr = jax.make_jaxpr(program)(params, ranges)
-    assert _callbacks(jaxpr.jaxpr) == []
+    assert callbacks(jaxpr.jaxpr) == []

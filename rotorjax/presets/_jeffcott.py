@@ -71,12 +71,13 @@ def jeffcott_from_groups(
     gamma = v.positive("gamma", gamma)
     stiffness_bar = v.positive("stiffness_bar", stiffness_bar)
     rotor_mass = v.positive("rotor_mass", rotor_mass)
-    jf, _ = v.host(v.as_float("journal_fraction", journal_fraction))
+    journal_fraction, jf, _ = v.host_float("journal_fraction", journal_fraction)
     journal_fraction = v.check(
         "journal_fraction",
         journal_fraction,
         ~((jf > 0) & (jf < 0.5)),
         "must lie in (0, 0.5): each journal's share m_j/M of the rotor mass",
+        shown=jf,
     )
     c = clearance_ratio * radius
     length = 2.0 * radius * slenderness
