@@ -163,6 +163,20 @@ def test_schema_keys_are_the_loader_keys():
             k for k, d in s["bearing"]["bearing"].items() if btype in d.get("applies_to", [])
         }
         assert applies == set(keys), btype
+        # ... and its defaults are the schema's (a per-type default written in the schema's text).
+        for key, default in keys.items():
+            documented = s["bearing"]["bearing"][key]["default"]
+            if default is _bearing.REQUIRED or default is None:
+                assert documented is None, (btype, key)
+            elif isinstance(documented, str) and key != "cavitation":
+                shown = (
+                    f"{default:g}"
+                    if isinstance(default, float)
+                    else "[" + ", ".join(f"[{a:g}, {b:g}]" for a, b in default) + "]"
+                )
+                assert shown in documented, (btype, key, documented)
+            else:
+                assert documented == (list(default) if isinstance(default, tuple) else default)
     for form in s.values():
         for table in form.values():
             for key, d in table.items():
@@ -400,6 +414,15 @@ def test_load_errors_name_the_key():
         M.load(3)
     with pytest.raises(M.ModelError, match="does not exist"):
         M.load("no/such/file.toml")
+    # A key the type requires: said where the type was chosen and how to give it.
+    with pytest.raises(
+        M.ModelError,
+        match=r"^offset is required for an offset-halves bearing \(model: bearing\.type = offset\): "
+        r"give bearing\.offset \[m\], the lobe offset",
+    ):
+        M.load({"bearing": {"type": "offset"}})
+    with pytest.raises(M.ModelError, match=r"give bearing\.pad_inertia \[kg·m²\]"):
+        M.load({"bearing": {"type": "tilting-pad", "pad_mass": 2.0}})
 
 
 def test_dump_refuses_what_a_file_cannot_hold():

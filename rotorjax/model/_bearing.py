@@ -59,6 +59,8 @@ from .._constants import (
     LEMON_DEFAULT_PADS_DEG,
     LEMON_DEFAULT_PRELOAD,
     PARTIAL_DEFAULT_PAD_DEG,
+    TILTING_PAD_DEFAULT_ARC_DEG,
+    TILTING_PAD_DEFAULT_N_PADS,
 )
 from ._schema import BEARING, BEARING_TYPES, OPERATING
 
@@ -77,31 +79,42 @@ OPERATING_KEYS = tuple(OPERATING)
 # Which types each type-specific key applies to.
 APPLIES = {k: tuple(d["applies_to"]) for k, d in BEARING.items() if "applies_to" in d}
 
+REQUIRED = "required"
+"""In `BEARING_CLASSES`, a key that a model must give (it has no default)."""
+
+_FILM = {"grid": DEFAULT_GRID, "cavitation": "gumbel"}  # every finite-difference film's keys
 BEARING_CLASSES = {
-    "plain": ("PlainBearing", ("grooves", "groove_width", "grid", "cavitation")),
-    "partial": ("PartialArcBearing", ("pads", "grid", "cavitation")),
-    "lemon": ("LemonBoreBearing", ("preload", "pads", "grid", "cavitation")),
-    "offset": ("OffsetHalvesBearing", ("preload", "offset", "pads", "grid", "cavitation")),
-    "short": ("ShortBearing", ()),
+    "plain": ("PlainBearing", {"grooves": (), "groove_width": 0.0, **_FILM}),
+    "partial": ("PartialArcBearing", {"pads": PARTIAL_DEFAULT_PAD_DEG, **_FILM}),
+    "lemon": (
+        "LemonBoreBearing",
+        {"preload": LEMON_DEFAULT_PRELOAD, "pads": LEMON_DEFAULT_PADS_DEG, **_FILM},
+    ),
+    "offset": (
+        "OffsetHalvesBearing",
+        {"preload": 0.0, "offset": REQUIRED, "pads": LEMON_DEFAULT_PADS_DEG, **_FILM},
+    ),
+    "short": ("ShortBearing", {}),
     "tilting-pad": (
         "TiltingPadBearing",
-        (
-            "n_pads",
-            "pad_arc",
-            "pivot_offset",
-            "preload",
-            "load_on_pad",
-            "pad_mass",
-            "pad_inertia",
-            "pad_thickness",
-            "pivot_stiffness",
-            "grid",
-            "cavitation",
-        ),
+        {
+            "n_pads": TILTING_PAD_DEFAULT_N_PADS,
+            "pad_arc": TILTING_PAD_DEFAULT_ARC_DEG,
+            "pivot_offset": 0.5,
+            "preload": 0.0,
+            "load_on_pad": True,
+            "pad_mass": REQUIRED,
+            "pad_inertia": REQUIRED,
+            "pad_thickness": 0.0,
+            "pivot_stiffness": None,
+            **_FILM,
+        },
     ),
 }
-"""Each bearing type: its class in `rotorjax.bearing` and its type-specific keys (the class's
-own constructor arguments, beside radius, length, clearance and viscosity)."""
+"""Each bearing type: its class in `rotorjax.bearing`, and its type-specific keys (the class's
+own constructor arguments, beside radius, length, clearance and viscosity) with their defaults
+in file units (degrees for angles): `REQUIRED` where a model must give the key, None where the
+class's own default holds (a rigid pivot)."""
 
 CAVITATION_NAMES = {  # how a report names each of CAVITATION_MODELS
     "gumbel": "Gümbel (half-Sommerfeld) cavitation",
@@ -171,8 +184,8 @@ class BearingSpec:
         )
         for key in keys:
             value = getattr(self, key)
-            if value is None and key in ("cavitation", "pivot_stiffness"):
-                continue  # the class default: Gümbel; a rigid pivot
+            if value is None:
+                continue  # the class's default (e.g. Gümbel cavitation, a rigid pivot)
             kw[key] = _radians(value) if key in ANGLE_KEYS else value
         return getattr(B, cls_name)(**kw)
 
@@ -504,29 +517,57 @@ def _boolean(raw, label) -> bool:
     raise _bad(label, raw, "must be true or false")
 
 
-def _tilting_pad_fields(merged, get) -> dict[str, Any]:
-    """The tilting-pad keys, parsed (the pad mass and inertia are required in a file)."""
-    out: dict[str, Any] = {}
-    raw, label = get("n_pads", BEARING["n_pads"]["default"])
+def _integer(raw, label) -> int:
     rule = "must be an integer >= 1"
     n = _number(raw, label, rule)
     if n != int(n):
         raise _bad(label, raw, rule)
-    out["n_pads"] = int(n)
-    for key, fallback in (("pad_arc", BEARING["pad_arc"]["default"]), ("pivot_offset", 0.5)):
-        out[key] = described_number(*get(key, fallback), BEARING[key])
-    out["load_on_pad"] = _boolean(*get("load_on_pad", True))
-    for key in ("pad_mass", "pad_inertia"):
-        if key not in merged:
-            unit = BEARING[key]["unit"]
+    return int(n)
+
+
+def _grooves(raw, label) -> tuple[float, ...]:
+    rule = "give groove angles in degrees, e.g. 0,180 (or '' for none)"
+    return tuple(_number_list(raw, label, rule))
+
+
+_PARSERS = {
+    "pads": _pads,
+    "grooves": _grooves,
+    "grid": _grid,
+    "n_pads": _integer,
+    "load_on_pad": _boolean,
+    "cavitation": lambda raw, label: raw,  # the name is the class's to check
+}
+"""How a type-specific key's value is read from a file or a flag; every other key is a number
+(`described_number`). Ranges are the bearing class's to check."""
+
+
+def _type_fields(btype: str, tlabel: str, merged: Layer) -> dict[str, Any]:
+    """The type-specific keys of `btype` (`BEARING_CLASSES`), parsed where given, else their
+    defaults; a `REQUIRED` key that is not given is refused, saying how to give it."""
+    fields: dict[str, Any] = {}
+    for key, default in BEARING_CLASSES[btype][1].items():
+        if key in merged:
+            raw, label = merged[key]
+            parse = _PARSERS.get(key)
+            fields[key] = parse(raw, label) if parse else described_number(raw, label, BEARING[key])
+        elif default is REQUIRED:
+            entry = BEARING[key]
+            if tlabel.startswith("--"):
+                how = f"--{key.replace('_', '-')}"
+            else:  # beside the file's type key: "m.toml: bearing.type" → bearing.offset
+                how = tlabel.split(": ")[-1].rpartition(".")[0] + f".{key}"
+            unit = f" [{entry['unit']}]" if entry["unit"] else ""
+            name = TYPE_NAMES[btype]
+            article = "an" if name[0] in "aeiou" else "a"
+            what = entry["doc"].split(" (required")[0]
             raise ModelError(
-                f"{key} is required for a tilting-pad bearing: give {key} [{unit}], > 0"
+                f"{key} is required for {article} {name} ({tlabel} = {btype}): give "
+                f"{how}{unit}, the {what}"
             )
-        out[key] = _number(*merged[key], f"must be a number > 0 [{BEARING[key]['unit']}]")
-    out["pad_thickness"] = _number(*get("pad_thickness", 0.0), "must be a number >= 0 [m]")
-    if "pivot_stiffness" in merged:
-        out["pivot_stiffness"] = _number(*merged["pivot_stiffness"], "must be a number > 0 [N/m]")
-    return out
+        else:
+            fields[key] = default
+    return fields
 
 
 def _checked_by_the_class(spec: BearingSpec, get) -> None:
@@ -617,32 +658,7 @@ def resolve(*layers: Layer) -> tuple[BearingSpec, OperatingPoint]:
     clearance = number("clearance", default.clearance)
     viscosity = number("viscosity", default.viscosity)
 
-    fields: dict[str, Any] = {}
-    if btype in APPLIES["preload"]:
-        fields["preload"] = number("preload", LEMON_DEFAULT_PRELOAD if btype == "lemon" else 0.0)
-    if btype in APPLIES["pads"]:
-        fallback = PARTIAL_DEFAULT_PAD_DEG if btype == "partial" else LEMON_DEFAULT_PADS_DEG
-        raw, label = merged.get("pads", (None, "pads"))
-        fields["pads"] = fallback if raw is None else _pads(raw, label)
-    if btype == "plain":
-        raw, label = get("grooves", [])
-        rule = "give groove angles in degrees, e.g. 0,180 (or '' for none)"
-        fields["grooves"] = tuple(_number_list(raw, label, rule))
-        fields["groove_width"] = number("groove_width", 0.0)
-    if btype == "offset":
-        if "offset" not in merged:
-            raise ModelError(
-                f"offset is required for an offset-halves bearing: give --offset x_L [m], "
-                f"|x_L| < clearance = {clearance:.4g} m"
-            )
-        fields["offset"] = number("offset", None)
-    if btype == "tilting-pad":
-        fields.update(_tilting_pad_fields(merged, get))
-    if btype in APPLIES["grid"]:
-        fields["grid"] = _grid(*get("grid", default.grid))
-    if btype in APPLIES["cavitation"]:
-        fields["cavitation"] = get("cavitation", "gumbel")[0]
-
+    fields = _type_fields(btype, tlabel, merged)
     spec = BearingSpec(
         type=btype, radius=radius, length=length, clearance=clearance, viscosity=viscosity, **fields
     )
