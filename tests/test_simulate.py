@@ -312,6 +312,26 @@ def test_plots_and_orbits(system, stab, tmp_path):
         assert (tmp_path / f"{name}.png").stat().st_size > 1000
 
 
+
+def test_orbit_plot_shell_is_the_lemon_bore_geometry():
+    """The shell drawn around an orbit (ε_rub = 1) is the lemon bore's: with c_p = 2 c_b (preload
+    0.5) each lobe's centre sits c_b towards the other lobe, so the shell's radius along a ray at
+    θ is r = −|sin θ| + √(sin²θ + 3) [c_b] (1 under the pads' middles, √3 at the split line). A
+    rub-limit contour has the film it stands for, c_b (1 − level), at every point."""
+    import rotorjax as rj
+    from rotorjax.plot._transient import _limit_contour
+
+    b = rj.bearing.LemonBoreBearing(
+        radius=0.1, length=0.1, clearance=150e-6, viscosity=0.02, grid=(8, 32)
+    )
+    th = np.linspace(0.0, 2 * np.pi, 73)
+    x, y = _limit_contour(b, 1.0, n=73)
+    s = np.abs(np.sin(th))
+    np.testing.assert_allclose(np.hypot(x, y), -s + np.sqrt(s**2 + 3.0), rtol=1e-12)
+    x, y = _limit_contour(b, 0.8, n=73)
+    films = jax.vmap(b.min_film)(jnp.asarray(x) * 150e-6, jnp.asarray(y) * 150e-6)
+    np.testing.assert_allclose(np.asarray(films) / 150e-6, 0.2, atol=1e-12)
+
 @pytest.mark.slow
 def test_run_up_departs_after_threshold(system, tmp_path):
     """A run-up through Ω_th ≈ 675 rad/s leaves q*(Ω) above Ω_th (the whirl needs time to grow)."""

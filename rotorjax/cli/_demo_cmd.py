@@ -17,6 +17,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import sys
@@ -113,16 +114,20 @@ def configure(parser) -> None:
     )
 
 
-def make_system(grid):
-    """The demo's model family: the Jeffcott rotor on lemon-bore bearings at (Γ, K̄)."""
+def _groups_system(point, grid):
     from ..presets import jeffcott_from_groups
 
-    def make(point):
-        return jeffcott_from_groups(
-            gamma=point["gamma"], stiffness_bar=point["stiffness_bar"], grid=grid
-        )
+    return jeffcott_from_groups(
+        gamma=point["gamma"], stiffness_bar=point["stiffness_bar"], grid=grid
+    )
 
-    return make
+
+def make_system(grid):
+    """The demo's model family: the Jeffcott rotor on lemon-bore bearings at (Γ, K̄). A partial
+    of a module-level function, so the sweep's compiled program can be keyed and kept on disk
+    (`rotorjax._programs`: a closure cannot be pickled into the key, and is traced anew in every
+    process)."""
+    return functools.partial(_groups_system, grid=grid)
 
 
 def _save_times(t_end, period, n_save=N_SAVE, tail=ORBIT_TAIL, tail_periods=6.0):

@@ -7,6 +7,8 @@ inside the functions, never at import.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 
@@ -22,34 +24,53 @@ def _new_figure(figsize):
 def _limit_contour(bearing, level, n=361):
     """Journal positions (x, y)/c_b where the film-based ratio ε_rub equals `level`, by bisection
     along rays from the bearing centre (the shell for level = 1)."""
-    import jax
     import jax.numpy as jnp
 
     from ..bearing._fdm import AbstractReynoldsBearing
 
-    c = float(bearing.clearance)
     th = np.linspace(0.0, 2 * np.pi, n)
     if not isinstance(bearing, AbstractReynoldsBearing):
         return level * np.cos(th), level * np.sin(th)
+    r = np.asarray(_contour_radii()(bearing, jnp.asarray(level, float), jnp.asarray(th)))
+    return r * np.cos(th), r * np.sin(th)
+
+
+@functools.cache
+def _contour_radii():
+    """The radius [c_b] along each ray `th` where ε_rub = `level`, `(bearing, level, th) →
+    radii`: bracketed by doubling (a preloaded shell reaches past c_b), then bisected; one
+    program per bearing structure, for every level (loops, not unrolled steps, so it traces in
+    milliseconds). Built on first use: importing the plots imports no JAX."""
+    import equinox as eqx
+
+    return eqx.filter_jit(_contour_radii_impl)
+
+
+def _contour_radii_impl(bearing, level, th):
+    import jax
+    import jax.numpy as jnp
+
+    c = bearing.clearance
 
     def ratio(r, t):
         return 1.0 - bearing.min_film(r * c * jnp.cos(t), r * c * jnp.sin(t)) / c
 
     def one(t):
-        # Bracket the level along the ray by doubling (a preloaded shell reaches past c_b), then
-        # bisect.
-        hi = jnp.asarray(1.0)
-        for _ in range(12):
-            hi = jnp.where(ratio(hi, t) >= level, hi, 2.0 * hi)
-        lo = jnp.asarray(0.0)
-        for _ in range(50):
+        one_ = jnp.ones_like(t)
+        hi = jax.lax.fori_loop(
+            0, 12, lambda _, hi: jnp.where(ratio(hi, t) >= level, hi, 2.0 * hi), one_
+        )
+
+        def bisect(_, bracket):
+            lo, hi = bracket
             mid = 0.5 * (lo + hi)
             over = ratio(mid, t) >= level
-            lo, hi = jnp.where(over, lo, mid), jnp.where(over, mid, hi)
+            return jnp.where(over, lo, mid), jnp.where(over, mid, hi)
+
+        lo, hi = jax.lax.fori_loop(0, 50, bisect, (jnp.zeros_like(t), hi))
         return 0.5 * (lo + hi)
 
-    r = np.asarray(jax.jit(jax.vmap(one))(jnp.asarray(th)))
-    return r * np.cos(th), r * np.sin(th)
+    return jax.vmap(one)(th)
 
 
 def orbit(
