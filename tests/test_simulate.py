@@ -312,7 +312,6 @@ def test_plots_and_orbits(system, stab, tmp_path):
         assert (tmp_path / f"{name}.png").stat().st_size > 1000
 
 
-
 def test_orbit_plot_shell_is_the_lemon_bore_geometry():
     """The shell drawn around an orbit (ε_rub = 1) is the lemon bore's: with c_p = 2 c_b (preload
     0.5) each lobe's centre sits c_b towards the other lobe, so the shell's radius along a ray at
@@ -331,6 +330,7 @@ def test_orbit_plot_shell_is_the_lemon_bore_geometry():
     x, y = _limit_contour(b, 0.8, n=73)
     films = jax.vmap(b.min_film)(jnp.asarray(x) * 150e-6, jnp.asarray(y) * 150e-6)
     np.testing.assert_allclose(np.asarray(films) / 150e-6, 0.2, atol=1e-12)
+
 
 @pytest.mark.slow
 def test_run_up_departs_after_threshold(system, tmp_path):
