@@ -510,7 +510,8 @@ def test_benign_verdict_confirmed_by_simulation():
     assert np.all(b.stable[: k + 1]) and b.orbits[k].truncation_error < 1e-4
     o = b.orbits[k]
     omega = float(o.omega)
-    tau = o.period / -np.log(o.spectral_radius)
+    tau = o.relaxation_time
+    assert tau == pytest.approx(o.period / -np.log(np.max(np.abs(o.nontrivial_multipliers))))
     print(
         f"\nΩ = {omega / float(h.omega_th):.4f} Ω_th, cycle {o.amplitude / c:.3f} c_b, τ = {tau:.3f} s"
     )

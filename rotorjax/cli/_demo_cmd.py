@@ -159,13 +159,6 @@ def _journal_xy(result):
     return ts, qs[:, [jx, jy]]
 
 
-def _relaxation_time(orbit):
-    """T / −ln ρ [s]: the time in which a stable cycle's slowest disturbance decays by e (ρ its
-    largest non-trivial Floquet multiplier's modulus)."""
-    rho = float(orbit.spectral_radius)
-    return float(orbit.period) / -math.log(rho) if 0 < rho < 1 else math.inf
-
-
 def _nearest_orbit(branch, omega, indices):
     """The branch orbit among `indices` whose speed is nearest `omega` (the guess for a solve)."""
     indices = list(indices)
@@ -277,10 +270,10 @@ def _run_case(h, cfg, c):
         small = [k for k in range(min(fold_k, len(b))) if b.stable[k]]
         if not small:
             raise PeriodicOrbitError(f"the branch has no stable small cycle ({b.stop_reason})")
-        k = min(small, key=lambda j: _relaxation_time(b.orbits[j]))
+        k = min(small, key=lambda j: b.orbits[j].relaxation_time)
         orb = b.orbits[k]
         omega = float(orb.omega)
-        t_relax = _relaxation_time(orb)
+        t_relax = orb.relaxation_time
         cycles["small"].append((_normal_form_xy(h, omega), "normal form (Eqs. 38–42)", ":"))
         cycles["small"].append((_cycle_xy(system, orb), "harmonic balance (stable)", "--"))
         t_end = min(cfg["super_relax"] * t_relax, cfg["max_time"])

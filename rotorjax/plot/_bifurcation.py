@@ -132,7 +132,7 @@ def bifurcation(
             edge = lo if sub else hi
             # the parabola only near Ω_th: up to the first cycles' amplitude range
             span = np.linspace(x0, edge, 200)[1:]
-            pred = np.asarray([float(np.max(h.journal_amplitude(w * k))) for w in span]) / c
+            pred = np.asarray(h.journal_amplitude(np.asarray(span) * k)) / c
             keep = pred <= 1.2 * max(float(np.max(amp)), 1e-12)
             ax.plot(span[keep], pred[keep], ":", color="C2", lw=2, label="normal form (Eq. 38)")
     if envelope is not None and envelope.exists:

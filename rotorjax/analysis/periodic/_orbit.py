@@ -186,7 +186,9 @@ class PeriodicOrbit(eqx.Module):
     - `multipliers` (complex, `(n,)`): the Floquet multipliers (eigenvalues of `monodromy`, the
       SI monodromy matrix ∂φ_T/∂q0); `trivial_multiplier`: the one closest to 1 (the phase
       direction); `trivial_error` = |μ_trivial − 1|; `spectral_radius`: the largest |μ| of the
-      others; `stable`: spectral_radius < 1.
+      others; `stable`: spectral_radius < 1; `relaxation_time` τ = T/(−ln ρ) [s], the time in
+      which a stable cycle's slowest disturbance decays by e (ρ the spectral radius; inf when
+      ρ ≥ 1).
     - `amplitude`: the semi-amplitude (max − min)/2 over the orbit of the measured signal (for a
       rotor, the x displacement of journal 0 relative to its housing [m]; for a `VectorField`,
       x[0] unless a `measure` was given); `max_rub`: the largest film-based eccentricity ratio
@@ -251,3 +253,8 @@ class PeriodicOrbit(eqx.Module):
     @property
     def stable(self) -> bool:
         return self.spectral_radius < 1.0
+
+    @property
+    def relaxation_time(self) -> float:
+        rho = self.spectral_radius
+        return float(self.period) / -float(np.log(rho)) if 0.0 < rho < 1.0 else float("inf")
