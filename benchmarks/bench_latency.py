@@ -4,6 +4,7 @@ first), with `--no-cache` as the baseline of the same run.
 
     .venv/bin/python benchmarks/bench_latency.py            # every command, demo included
     .venv/bin/python benchmarks/bench_latency.py --quick    # --help, bearing and stability only
+    .venv/bin/python benchmarks/bench_latency.py --only "demo --quick"   # the named commands
 
 Writes `benchmarks/out/latency.json`. The ratio printed is cold/warm (how much the cache saves);
 the targets (warm) are issue 19's.
@@ -52,8 +53,17 @@ def _run(argv, cache_dir, tmp):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="--help, bearing and stability only")
+    parser.add_argument(
+        "--only",
+        nargs="+",
+        metavar="NAME",
+        choices=[name for name, _, _ in COMMANDS],
+        help="run only these commands (names as in the table, e.g. 'demo --quick')",
+    )
     args = parser.parse_args()
     commands = COMMANDS[:QUICK] if args.quick else COMMANDS
+    if args.only:
+        commands = [c for c in COMMANDS if c[0] in args.only]
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)

@@ -3,6 +3,7 @@ example and every bearing type; the schema documents exactly the keys the loader
 
 import copy
 import pickle
+import re
 import tomllib
 from pathlib import Path
 
@@ -439,3 +440,25 @@ def test_dump_refuses_what_a_file_cannot_hold():
     with pytest.raises(ValueError, match="invalid for a model file"):
         M.dump(object())
     assert_same(M.load(tomllib.loads(M.dump(system))), system)
+
+
+def test_linear_bearing_speeds_are_checked_by_the_class():
+    """A linear bearing's speed table is checked by `LinearBearing` (in rad/s); the file's user
+    sees the class's rule in rpm, the file's unit, with the value as written."""
+    from rotorjax._validation import FieldError
+    from rotorjax.bearing import LinearBearing
+
+    for speeds, rule in (
+        ([200.0, 100.0], "must be finite, >= 0 and strictly increasing [rpm]"),
+        ([100.0], "give at least 2 speeds [rpm]"),
+    ):
+        with pytest.raises(
+            M.ModelError, match=re.escape(f"b.speeds = {speeds} is invalid: {rule}")
+        ):
+            _linear.linear_bearing({"kxx": 1e8, "speeds": speeds}, "b")
+    with pytest.raises(FieldError) as info:
+        LinearBearing(1e8, speeds=[2.0, 1.0])
+    assert info.value.field == "speeds"
+    assert info.value.rule == "must be finite, >= 0 and strictly increasing [rad/s]"
+    spec = _linear.linear_bearing({"kxx": [1e8, 2e8], "speeds": [0, 3000]}, "b")
+    assert spec.speeds_rpm == (0.0, 3000.0)

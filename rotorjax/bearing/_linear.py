@@ -42,6 +42,10 @@ def _as_table(name: str, value, n_speeds: int | None):
     )
 
 
+SPEEDS_RULE = "must be finite, >= 0 and strictly increasing"
+SPEEDS_UNIT = "[rad/s]"  # the unit the rules name (a model file gives rpm)
+
+
 class LinearBearing(AbstractBearing):
     """A linear bearing or seal: F = −K(Ω)·r − C(Ω)·ṙ on the journal, with r, ṙ its displacement
     and velocity relative to the housing (x, y) [m, m/s].
@@ -75,17 +79,15 @@ class LinearBearing(AbstractBearing):
         if speeds is not None:
             sp = v.as_float("speeds", speeds)
             if sp.ndim != 1 or sp.shape[0] < 2:
-                raise ValueError(
-                    f"speeds has shape {sp.shape}, which is invalid: give at least 2 speeds "
-                    "[rad/s] (None for constant coefficients)"
+                raise v.FieldError(
+                    "speeds",
+                    np.asarray(sp).tolist() if v.is_concrete(sp) else f"shape {sp.shape}",
+                    f"give at least 2 speeds {SPEEDS_UNIT} (None for constant coefficients)",
                 )
             if v.is_concrete(sp):
                 s = np.asarray(sp)
                 if not (np.all(np.isfinite(s)) and np.all(s >= 0) and np.all(np.diff(s) > 0)):
-                    raise ValueError(
-                        f"speeds = {s.tolist()!r} is invalid: must be finite, >= 0 and strictly "
-                        "increasing [rad/s]"
-                    )
+                    raise v.FieldError("speeds", s.tolist(), f"{SPEEDS_RULE} {SPEEDS_UNIT}")
             n = sp.shape[0]
             speeds = sp
         k = _as_table("stiffness", stiffness, n)

@@ -95,14 +95,10 @@ def linear_bearing(table: dict, label: str) -> LinearBearingSpec:
     speeds = None
     if "speeds" in table:
         raw = table["speeds"]
-        rule = "must be a list of at least 2 increasing speeds > 0 [rpm]"
-        if not isinstance(raw, list) or len(raw) < 2:
+        rule = "must be a list of speeds [rpm]"
+        if not isinstance(raw, list):
             raise _model._bad(f"{label}.speeds", raw, rule)
         speeds = tuple(_model._number(x, f"{label}.speeds", rule) for x in raw)
-        if not all(x > 0 and math.isfinite(x) for x in speeds) or any(
-            b <= a for a, b in zip(speeds, speeds[1:])
-        ):
-            raise _model._bad(f"{label}.speeds", raw, rule)
         n = len(speeds)
     kxx = _values(table, "kxx", label, n, "N/m", None)
     cxx = _values(table, "cxx", label, n, "N·s/m", 0.0)
@@ -126,7 +122,20 @@ def linear_bearing(table: dict, label: str) -> LinearBearingSpec:
     clearance = _model._positive(
         table.get("clearance", LINEAR_BEARING["clearance"]["default"]), f"{label}.clearance", "m"
     )
-    return LinearBearingSpec(stiffness=k, damping=c, speeds_rpm=speeds, clearance=clearance)
+    spec = LinearBearingSpec(stiffness=k, damping=c, speeds_rpm=speeds, clearance=clearance)
+    # The class checks the speeds (count, sign, order); its rule is shown in the file's rpm.
+    from .._validation import FieldError
+    from ..bearing._linear import SPEEDS_UNIT
+
+    try:
+        spec.build()
+    except FieldError as e:
+        raise _model._bad(
+            f"{label}.{e.field}",
+            table.get(e.field, e.value),
+            e.rule.replace(SPEEDS_UNIT, "[rpm]").replace("None for", "no speeds key for"),
+        ) from None
+    return spec
 
 
 def _array(data, key, where):
