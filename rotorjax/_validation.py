@@ -143,7 +143,8 @@ def host_float(name: str, value):
     program; a check on `x` is decided while tracing."""
     out = as_float(name, value)
     if is_concrete(value):
-        return out, np.asarray(value, dtype=np.result_type(np.asarray(value).dtype, float)), np
+        x = np.asarray(value)
+        return out, x if np.issubdtype(x.dtype, np.floating) else x.astype(np.float64), np
     return out, out, jnp
 
 
