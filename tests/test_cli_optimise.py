@@ -54,7 +54,7 @@ def test_optimise_writes_comparison(tmp_path, capsys):
     argv += ["--require", "min_film>=40e-6", "--out", str(out)]
     assert main(argv) == 0
     text = capsys.readouterr().out
-    assert "preload" in text and "converged" in text or "max_steps" in text
+    assert "preload" in text and ("converged" in text or "max_steps" in text)
     doc = json.loads((out / "result.json").read_text())
     assert doc["feasible"]
     assert doc["after"]["threshold"] >= doc["before"]["threshold"] * (1 - 1e-6)
