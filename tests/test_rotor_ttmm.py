@@ -536,12 +536,19 @@ def test_errors_under_jit_and_vmap():
     def mass(d, di):
         return ShaftSegment(0.1, d, inner_diameter=di).mass()
 
-    # eqx.filter_jit raises EquinoxRuntimeError; plain jax.jit wraps the same message in a
-    # JaxRuntimeError. Either way the argument's name reaches the user.
-    with pytest.raises(eqx.EquinoxRuntimeError, match="outer_diameter"):
+    # eqx.filter_jit keeps Python numbers static: a range check on one alone is decided while
+    # tracing, with its value (a FieldError); a check that relates two values (inner < outer) and
+    # any check on a traced value fail when the program runs: eqx.filter_jit raises
+    # EquinoxRuntimeError, plain jax.jit wraps the same message in a JaxRuntimeError. Either way
+    # the argument's name reaches the user.
+    with pytest.raises(ValueError, match=r"outer_diameter = -0.05 is invalid: must be > 0"):
         eqx.filter_jit(mass)(-0.05, 0.0)
     with pytest.raises(eqx.EquinoxRuntimeError, match="inner_diameter"):
         eqx.filter_jit(mass)(0.05, 0.05)
+    with pytest.raises(eqx.EquinoxRuntimeError, match="outer_diameter"):
+        eqx.filter_jit(mass)(jnp.asarray(-0.05), jnp.asarray(0.0))
+    with pytest.raises(eqx.EquinoxRuntimeError, match="inner_diameter"):
+        eqx.filter_jit(mass)(jnp.asarray(0.05), jnp.asarray(0.05))
     with pytest.raises(jax.errors.JaxRuntimeError, match="outer_diameter"):
         jax.jit(mass)(-0.05, 0.0)
     with pytest.raises(eqx.EquinoxRuntimeError, match="inner_diameter"):
