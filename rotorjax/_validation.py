@@ -114,9 +114,8 @@ def check(name: str, value, bad, message: str, *, error=None, shown=None) -> jax
     """
     if is_concrete(bad):  # decided now, also inside a trace of a concrete value (a default)
         if bool(np.any(np.asarray(bad))):
-            if shown is None:
-                shown = value if is_concrete(value) else "<traced>"
-            shown = np.asarray(shown).tolist() if is_concrete(shown) else shown
+            shown = value if shown is None else shown
+            shown = np.asarray(shown).tolist() if is_concrete(shown) else "<traced>"
             if error is None:
                 raise FieldError(name, shown, message)
             raise error(f"{name} = {shown!r} is invalid: {message}")

@@ -42,7 +42,6 @@ def _as_table(name: str, value, n_speeds: int | None):
     )
 
 
-SPEEDS_RULE = "must be finite, >= 0 and strictly increasing"
 SPEEDS_UNIT = "[rad/s]"  # the unit the rules name (a model file gives rpm)
 
 
@@ -87,7 +86,11 @@ class LinearBearing(AbstractBearing):
             if v.is_concrete(sp):
                 s = np.asarray(sp)
                 if not (np.all(np.isfinite(s)) and np.all(s >= 0) and np.all(np.diff(s) > 0)):
-                    raise v.FieldError("speeds", s.tolist(), f"{SPEEDS_RULE} {SPEEDS_UNIT}")
+                    raise v.FieldError(
+                        "speeds",
+                        s.tolist(),
+                        f"must be finite, >= 0 and strictly increasing {SPEEDS_UNIT}",
+                    )
             n = sp.shape[0]
             speeds = sp
         k = _as_table("stiffness", stiffness, n)
