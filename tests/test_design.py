@@ -50,32 +50,31 @@ def _theta0(system):
     return jnp.asarray([float(p.get(system)) for p in PARAMS])
 
 
-def _check_gradient(system, conditions, quantity):
-    """grad (one reverse pass, 5 parameters) against central differences of the full forward
-    solve, relative step 1e-5."""
-    fn = design.as_function(system, PARAMS, [quantity], conditions)
+def _check_gradients(system, conditions, quantities):
+    """The Jacobian of `quantities` w.r.t. the 5 parameters (reverse mode, one compiled program
+    for every quantity) against central differences of the full forward solve, relative step
+    1e-5."""
+    fn = design.as_function(system, PARAMS, quantities, conditions)
     theta = _theta0(system)
-    ad = np.asarray(jax.grad(lambda t: fn(t)[0])(theta))
+    ad = np.asarray(jax.jacrev(fn)(theta))
     for i, p in enumerate(PARAMS):
         h = 1e-5 * float(theta[i])
         e = jnp.zeros(len(PARAMS)).at[i].set(h)
-        fd = (float(fn(theta + e)[0]) - float(fn(theta - e)[0])) / (2 * h)
-        print(
-            f"\nd {quantity}/d {p.name}: grad {ad[i]:.10e}, FD {fd:.10e}, rel {abs(ad[i] / fd - 1):.2e}"
-        )
-        np.testing.assert_allclose(ad[i], fd, rtol=1e-5, err_msg=p.name)
-
-
-@pytest.mark.slow  # ~70 s on a 2-core host (the quick loop stays short)
-def test_threshold_gradient_matches_central_difference(system, conditions):
-    _check_gradient(system, conditions, "threshold")
+        fd = (np.asarray(fn(theta + e)) - np.asarray(fn(theta - e))) / (2 * h)
+        for k, q in enumerate(quantities):
+            print(
+                f"\nd {q}/d {p.name}: grad {ad[k, i]:.10e}, FD {fd[k]:.10e}, "
+                f"rel {abs(ad[k, i] / fd[k] - 1):.2e}"
+            )
+            np.testing.assert_allclose(ad[k, i], fd[k], rtol=1e-5, err_msg=f"{q} / {p.name}")
 
 
 @pytest.mark.slow
-def test_normalised_l1_gradient_matches_central_difference(system, conditions):
-    """Through Ω_th (implicit), the eigenpair, c1 and ρ. Slow: reverse mode through the third
-    derivatives of the Reynolds solve takes 1–2 min to compile on a 2-core machine."""
-    _check_gradient(system, conditions, "l1")
+def test_threshold_and_normalised_l1_gradients_match_central_difference(system, conditions):
+    """dΩ_th/dθ (implicit) and dℓ̂/dθ (through Ω_th, the eigenpair, c1 and ρ), both from one
+    reverse-mode program. Slow: reverse mode through the third derivatives of the Reynolds solve
+    takes 1–2 min to compile on a 2-core machine."""
+    _check_gradients(system, conditions, ["threshold", "l1"])
 
 
 @pytest.mark.slow  # ~38 s on a 2-core host (the quick loop stays short)
@@ -398,7 +397,7 @@ def test_failed_solves_are_nan_with_zero_gradient(system):
 
     theta = _no_equilibrium_at_20(system)
     c = design.Conditions((20.0, 500.0), 20.0, n_scan=N_SCAN)
-    fn = design.as_function(system, PARAMS, ["threshold"], c)  # as in _check_gradient
+    fn = design.as_function(system, PARAMS, ["threshold"], c)  # as in _check_gradients
     val, g = jax.value_and_grad(lambda t: fn(t)[0])(theta)
     assert np.isnan(float(val))
     np.testing.assert_array_equal(np.asarray(g), 0.0)

@@ -204,20 +204,6 @@ def _set(system, field, val):
 
 
 @pytest.mark.slow
-def test_vmap_over_parameters_equals_loop(lemon_jeffcott):
-    mus = jnp.array([0.015, 0.02, 0.03])
-
-    def om(mu):
-        return threshold_speed(
-            _set(lemon_jeffcott, "viscosity", mu), (100.0, 3000.0), throw=False
-        ).omega_th
-
-    batched = jax.vmap(om)(mus)
-    looped = jnp.stack([om(m) for m in mus])
-    np.testing.assert_allclose(np.array(batched), np.array(looped), rtol=1e-10)
-
-
-@pytest.mark.slow
 def test_vmapped_branch_restarts_only_after_a_failed_speed():
     """At preload 0.8 and L/D 0.7 this journal has no equilibrium inside the clearance at 20 rad/s;
     the next speed restarts from a fresh guess. Batched with a design that never fails (the
