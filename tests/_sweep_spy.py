@@ -1,4 +1,4 @@
-"""Script text shared by the sharded-sweep tests (each runs a fresh interpreter): after it,
+"""Script text for the sharded-sweep tests (each case runs a fresh interpreter): after it,
 `spread` lists the number of devices each chunk's outputs lie on (a spy on
 `rotorjax.analysis._sweep._chunk`)."""
 

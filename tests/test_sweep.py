@@ -8,7 +8,6 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 from _jaxpr import callbacks
-from _sweep_spy import CHUNK_SPY
 
 import rotorjax as rj
 import rotorjax.plot  # noqa: F401
@@ -135,71 +134,6 @@ def test_bad_sweep_input():
 # --------------------------------------------------------------------------------------------------
 # Sharding over several devices (a subprocess: the device count is fixed when JAX starts)
 # --------------------------------------------------------------------------------------------------
-
-_SHARD_SCRIPT = r"""
-import json, math
-from rotorjax._xla import apply_fast_compile_flags, apply_safe_cpu_flags
-apply_safe_cpu_flags(); apply_fast_compile_flags()
-import jax
-jax.config.update("jax_enable_x64", True)
-import jax.numpy as jnp, numpy as np
-import rotorjax as rj
-from rotorjax.analysis import sweep
-from rotorjax.bearing import ShortBearing
-# CHUNK_SPY
-
-def make(point):
-    return rj.presets.jeffcott_from_groups(
-        gamma=point["gamma"], stiffness_bar=point["stiffness_bar"], bearing_type=ShortBearing,
-        grid=None)
-
-gammas = np.array([0.1, 0.2, 0.5, 1.5, 3.0, 0.3])
-params = {"gamma": jnp.asarray(gammas), "stiffness_bar": jnp.full(6, 1.0)}
-unit = math.sqrt(9.80665 / 1.5e-4)
-ranges = np.tile([0.3 * unit, 15.0 * unit], (6, 1))
-ranges[1] = (0.2 * unit, 0.5 * unit)  # no crossing: must stay isolated on its device
-devs = jax.devices()
-kw = dict(n_scan=24, chunk_size=4, progress=False)
-a = sweep(make, params, ranges, **kw)  # all four devices: 4 points per chunk, 1 per device
-sharded_on = list(spread)
-b = sweep(make, params, ranges, devices=devs[:1], **kw)
-out = {"n_devices": len(devs), "sharded_on": sharded_on}
-for k in ("omega_th", "omega0", "re_c1", "l1", "mu2", "omega_bar_th", "sommerfeld_o", "status"):
-    out[k] = [np.asarray(getattr(a, k)).tolist(), np.asarray(getattr(b, k)).tolist()]
-print("RESULT " + json.dumps(out))
-""".replace("# CHUNK_SPY\n", CHUNK_SPY)
-
-
-@pytest.mark.slow
-def test_sharded_sweep_equals_unsharded():
-    """Under `--xla_force_host_platform_device_count=4` the sweep lays each chunk over the four
-    devices (`shard_map`); its table equals the single-device sweep's point for point (relative
-    1e-10; the no-crossing point is marked the same on both). The model has short bearings
-    (`test_sharded_reynolds.py` shards finite-difference ones). Slow: two programs compile in a
-    fresh process."""
-    import os
-    import subprocess
-    import sys
-
-    env = dict(os.environ)
-    env["XLA_FLAGS"] = (
-        env.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=4"
-    ).strip()
-    run = subprocess.run(
-        [sys.executable, "-c", _SHARD_SCRIPT], env=env, capture_output=True, text=True, timeout=900
-    )
-    assert run.returncode == 0, run.stderr[-3000:]
-    line = next(ln for ln in run.stdout.splitlines() if ln.startswith("RESULT "))
-    out = json.loads(line[len("RESULT ") :])
-    assert out["n_devices"] == 4 and out["sharded_on"] == [4, 4]  # 6 points in 2 chunks of 4
-    sa, sb = (np.asarray(x) for x in out["status"])
-    np.testing.assert_array_equal(sa, sb)
-    assert sa[1] == NO_CROSSING and np.sum(sa == FOUND) == 5
-    for k in ("omega_th", "omega0", "re_c1", "l1", "mu2", "omega_bar_th", "sommerfeld_o"):
-        a, b = (np.asarray(x, dtype=float) for x in out[k])
-        np.testing.assert_array_equal(np.isnan(a), np.isnan(b), err_msg=k)
-        ok = ~np.isnan(b)
-        np.testing.assert_allclose(a[ok], b[ok], rtol=1e-10, err_msg=k)
 
 
 def _short(point):
