@@ -87,7 +87,8 @@ def test_sharded_reynolds_sweep_equals_one_device(n_devices, n_points, threads, 
     line = next(ln for ln in run.stdout.splitlines() if ln.startswith("RESULT "))
     out = json.loads(line[len("RESULT ") :])
     assert out["n_devices"] == n_devices
-    assert len(out["sharded_on"]) >= 3 and set(out["sharded_on"]) == {n_devices}
+    spread = out["sharded_on"]  # every chunk of the 3 runs lies on every device
+    assert len(spread) >= 3 and len(spread) % 3 == 0 and set(spread) == {n_devices}
     assert out["pool_threads"] >= 2  # a multi-thread pool
     status = np.asarray(out["status"])
     assert (status == status[0]).all()
