@@ -228,6 +228,7 @@ def test_cavitation_integral_second_derivative_1d():
     assert abs(clip_ratio - 1) > 0.5, clip_ratio  # the node-wise clip is wrong by a factor ~10
 
 
+@pytest.mark.slow  # ~52 s on a 2-core host (the quick loop stays short)
 def test_cavitation_integral_rule_equals_autodiff_of_the_formula():
     """The positive-part integral's tangent rule (one weight per node) against forward- and
     reverse-mode autodiff through the formula itself, to third order, on a film with wet, dry

@@ -175,6 +175,7 @@ def test_constrained_optimum_matches_dense_grid(system, conditions, preload_grid
     assert len(r.history["objective"]) >= 2
 
 
+@pytest.mark.slow  # ~44 s on a 2-core host (the quick loop stays short)
 def test_infeasible_problem_is_reported_not_returned(system, conditions, preload_grid):
     """h_min ≥ 1.1 × the largest h_min over the whole preload range cannot be met."""
     ms, vals = preload_grid

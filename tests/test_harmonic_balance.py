@@ -138,6 +138,7 @@ def test_against_shooting_lemon_bore(lemon_sub):
     assert hb.stable == sh.stable == hill.stable
 
 
+@pytest.mark.slow  # ~83 s on a 2-core host (the quick loop stays short)
 def test_spectral_convergence(short_hopf):
     """The truncation error and the distance to a 32-harmonic solution fall geometrically in H."""
     h = short_hopf
@@ -356,6 +357,7 @@ def test_bad_input_is_clear(short_hopf):
 # jit, vmap and grad through the solve
 
 
+@pytest.mark.slow  # ~43 s on a 2-core host (the quick loop stays short)
 def test_solve_composes_with_vmap_and_grad(short_hopf):
     """The harmonic-balance core (`hb_solve`) under `vmap` over speeds equals the loop, and the
     derivative of the whirl frequency with respect to Ω and to the bearing viscosity (implicit

@@ -360,6 +360,7 @@ def _short_jeffcott(journal_mass, shaft_stiffness):
     )
 
 
+@pytest.mark.slow  # ~76 s on a 2-core host (the quick loop stays short)
 def test_auto_solver_by_the_spectrum(system, stab):
     """`solver="auto"`: Kvaerno5 on the light-journal rotor (|λ|max/ω_w ≈ 820 at 300 rad/s),
     Tsit5 on the lemon-bore rotor (≈ 10) and on 100 kg journals (≈ 13); a given solver is kept,

@@ -143,6 +143,7 @@ def _short(point):
     return rj.presets.jeffcott(disk_mass=100.0, journal_mass=10.0, shaft_stiffness=5e7, bearing=b)
 
 
+@pytest.mark.slow  # ~83 s on a 2-core host (the quick loop stays short)
 def test_invalid_point_is_reported_on_the_host():
     """A model check that fails at one point (a negative viscosity) is raised by `sweep` with the
     point and the check's own message; the compiled chunk carries the checks as a status, not as

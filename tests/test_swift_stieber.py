@@ -201,6 +201,7 @@ def test_coefficients_against_central_differences():
     np.testing.assert_allclose(-jac, ad, rtol=1e-6, atol=1e-6 * np.abs(ad).max())
 
 
+@pytest.mark.slow  # ~40 s on a 2-core host (the quick loop stays short)
 def test_static_solution_and_reverse_mode():
     """The static solve converges on the Reynolds model (force balance to 1e-12), and reverse-mode
     derivatives (the transposed block solve) match forward mode."""

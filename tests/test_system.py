@@ -83,6 +83,7 @@ def test_equilibrium_matches_bearing_static_solution(lemon_jeffcott):
     assert float(jnp.max(jnp.abs(s.f(eq.q, om)))) < 1e-8
 
 
+@pytest.mark.slow  # ~47 s on a 2-core host (the quick loop stays short)
 def test_rigid_rotor_on_short_bearings_classical_stability():
     """Classical short-bearing rigid-rotor stability (Lund): the whirl ratio squared γ² of the
     linearised bearing changes sign at a static eccentricity ε ≈ 0.756; above it the rotor is stable

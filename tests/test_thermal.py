@@ -92,6 +92,7 @@ def test_heat_balance_with_conduction(solved):
     assert p > float(adiabatic.static.power_loss)
 
 
+@pytest.mark.slow  # ~86 s on a 2-core host (the quick loop stays short)
 def test_derivative_against_central_difference(solved):
     oil, r = solved
 

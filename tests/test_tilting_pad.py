@@ -223,6 +223,7 @@ SOMEYA = {
 }
 
 
+@pytest.mark.slow  # ~40 s per case on a 2-core host (the quick loop stays short)
 @pytest.mark.parametrize("pads", [(4, 80.0), (5, 60.0)], ids=["4x80", "5x60"])
 def test_someya_tables(pads):
     """Static and synchronously reduced coefficients against Someya's tables, on his grid
@@ -273,6 +274,7 @@ def test_someya_tables(pads):
     print(f"\nworst relative difference by preload: {worst}")
 
 
+@pytest.mark.slow  # ~58 s on a 2-core host (the quick loop stays short)
 def test_flexible_pivots():
     """Pads on radially flexible pivots: each spring carries its pad's radial film load
     (k_p ξ_k = F_k), and as k_p grows the bearing tends to the rigid-pivot one (the reduced
@@ -306,6 +308,7 @@ def test_flexible_pivots():
     np.testing.assert_allclose(jac, full, rtol=1e-10, atol=1e-10 * float(jnp.max(jnp.abs(full))))
 
 
+@pytest.mark.slow  # ~52 s on a 2-core host (the quick loop stays short)
 def test_grad_and_vmap_through_the_tilting_pad():
     """jit, vmap and grad compose: d K_yy/d μ through the joint static solve (implicit) against a
     central difference, and the force vmapped over pad states equals the loop."""
@@ -364,6 +367,7 @@ def _max_real(sys_, omega):
     return np.max(lam.real[lam.imag > 1e-6])
 
 
+@pytest.mark.slow  # ~55 s on a 2-core host (the quick loop stays short)
 def test_threshold_equals_eigenvalue_bisection(heavy_pads):
     """threshold_speed (the extended Hopf system, Newton) against a bisection on the largest real
     part of the oscillatory eigenvalues (40 halvings of [300, 1000] rad/s)."""

@@ -121,6 +121,7 @@ def test_jvp_and_grad_equal_library(kind):
     )
 
 
+@pytest.mark.slow  # ~45 s per case on a 2-core host (the quick loop stays short)
 @pytest.mark.parametrize("kind", list(KERNELS))
 def test_third_derivatives_equal_library(kind):
     """jacfwd∘jacfwd∘jacfwd (what the Hopf coefficients need) and a mixed reverse-over-forward
