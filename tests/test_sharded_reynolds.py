@@ -16,7 +16,6 @@ import sys
 
 import numpy as np
 import pytest
-from _sweep_spy import CHUNK_SPY
 
 from rotorjax.analysis._threshold import FOUND, NO_CROSSING
 
@@ -26,11 +25,21 @@ import rotorjax as rj
 threads = sys.argv[2]
 if threads != "default":
     rj.configure_cpu(threads=int(threads))
-import jax
+import equinox as eqx, jax
 jax.config.update("jax_enable_x64", True)
 import jax.numpy as jnp, numpy as np
 from rotorjax.analysis import sweep
-# CHUNK_SPY
+import rotorjax.analysis._sweep as _sweep
+
+# a spy on the sweep's chunks: `spread` lists the number of devices each chunk's outputs lie on
+chunk, spread = _sweep._chunk, []
+
+def spy(*args, **kw):
+    out = chunk(*args, **kw)
+    spread.append(len(jax.tree_util.tree_leaves(eqx.filter(out, eqx.is_array))[0].sharding.device_set))
+    return out
+
+_sweep._chunk = spy
 
 def lemon(point):
     return rj.presets.jeffcott_from_groups(
@@ -52,12 +61,13 @@ runs = [sweep(lemon, params, ranges, **kw) for _ in range(3)]  # sharded over ev
 names = [open(f"/proc/self/task/{t}/comm").read().strip() for t in os.listdir("/proc/self/task")]
 out = {"n_devices": len(devs), "pool_threads": sum(x == "tf_XLAEigen" for x in names),
        "sharded_on": spread}
-for k in ("omega_th", "omega0", "re_c1", "l1", "mu2", "omega_bar_th", "sommerfeld_o", "status"):
+for k in FIELDS + ("status",):
     out[k] = [np.asarray(getattr(r, k)).tolist() for r in [ref] + runs]
 print("RESULT " + json.dumps(out))
-""".replace("# CHUNK_SPY\n", CHUNK_SPY)
+"""
 
 FIELDS = ("omega_th", "omega0", "re_c1", "l1", "mu2", "omega_bar_th", "sommerfeld_o")
+_SCRIPT = f"FIELDS = {FIELDS!r}\n" + _SCRIPT
 
 
 @pytest.mark.slow

@@ -131,9 +131,7 @@ def test_bad_sweep_input():
         sweep(make, {"gamma": jnp.ones(0), "stiffness_bar": jnp.ones(0)}, RANGE)
 
 
-# --------------------------------------------------------------------------------------------------
-# Sharding over several devices (a subprocess: the device count is fixed when JAX starts)
-# --------------------------------------------------------------------------------------------------
+# Sharding over several devices: tests/test_sharded_reynolds.py.
 
 
 def _short(point):
