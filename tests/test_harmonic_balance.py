@@ -29,6 +29,7 @@ from rotorjax.analysis import (
     hopf,
     nonlinear_verdict,
     periodic_orbit,
+    settled_whirl,
     simulate,
 )
 from rotorjax.bearing import ShortBearing
@@ -202,16 +203,8 @@ def _settled(system, omega, q0, duration, n_save, period):
     ts = np.linspace(0.0, duration, n_save)
     r = simulate(system, omega, q0, duration, saveat=ts, rtol=1e-8, max_steps=1_000_000)
     assert bool(np.all(np.asarray(r.valid))), r.message
-    jx = system.index.journal(0)[0]
-    x = np.asarray(r.qs[:, jx])
-    last = ts > duration - 20 * period
-    xs, tl = x[last], ts[last]
-    amp = 0.5 * (xs.max() - xs.min())
-    xc = xs - 0.5 * (xs.max() + xs.min())
-    up = np.nonzero((xc[:-1] < 0) & (xc[1:] >= 0))[0]
-    tc = tl[up] - xc[up] * (tl[up + 1] - tl[up]) / (xc[up + 1] - xc[up])
-    freq = 2 * np.pi * (len(tc) - 1) / (tc[-1] - tc[0])
-    return amp, freq
+    w = settled_whirl(r, settle=1.0 - 20 * period / duration)
+    return w.amplitude, w.frequency
 
 
 @pytest.mark.slow

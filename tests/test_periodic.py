@@ -131,6 +131,33 @@ def test_quintic_branch_and_fold_match_closed_form(quintic_branch):
     assert "omega_range" in b.stop_reason
 
 
+def test_orbit_centre_scaled_start_and_nearest_point(small_cycle, quintic_branch):
+    """The quintic normal form's cycles are circles about the origin: an orbit's centre is the
+    origin (to the flow's rtol 1e-10), so a scaled start is `factor` × the state, on the ray
+    through it. A branch's nearest point among its stable ones is the stable point closest in
+    speed."""
+    o = small_cycle
+    np.testing.assert_allclose(o.centre, 0.0, atol=1e-8)
+    for f in (0.0, 0.9, 1.0, 1.1):
+        np.testing.assert_allclose(o.scaled_state(f), f * np.asarray(o.state), atol=1e-8)
+    with pytest.raises(ValueError, match="factor = nan is invalid: must be a finite number"):
+        o.scaled_state(np.nan)
+    b = quintic_branch
+    stable = np.flatnonzero(b.stable)
+    assert 0 < stable.size < len(b)
+    for target in (-0.25, -0.1, 0.2):
+        k = b.nearest(target, stable)
+        assert b.stable[k]
+        assert abs(b.omega[k] - target) == np.min(np.abs(b.omega[stable] - target))
+        assert abs(b.omega[b.nearest(target)] - target) == np.min(np.abs(b.omega - target))
+    with pytest.raises(ValueError, match="among is empty"):
+        b.nearest(0.0, [])
+    with pytest.raises(ValueError, match=rf"indices must lie in \[0, {len(b)}\)"):
+        b.nearest(0.0, [len(b)])
+    with pytest.raises(ValueError, match="omega = inf is invalid"):
+        b.nearest(np.inf)
+
+
 def _distance_to_circle(r, mu, x0, t1):
     sol = diffrax.diffeqsolve(
         diffrax.ODETerm(lambda t, x, a: quintic(x, mu)),

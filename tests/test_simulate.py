@@ -79,6 +79,12 @@ def test_unbalance_response_matches_linear(system, stab):
         assert p2p["journal"][0, k] == pytest.approx(2 * abs(Q[i]), rel=0.02)
     sp = post.spectrum(r, settle=0.0)
     assert sp.whirl_ratio == pytest.approx(1.0, rel=1e-3)
+    # the settled whirl: journal 0's x semi-amplitude |Q_x| and the synchronous frequency Ω (64
+    # samples a period place the peaks to 1 - cos(π/64) ≈ 1.2e-3 and the crossings far closer)
+    w = post.settled_whirl(r, settle=0.0)
+    assert w.samples == n_fit * 64 and w.t_start == pytest.approx(float(ts_fit[0]))
+    assert w.amplitude == pytest.approx(abs(Q[jx]), rel=0.02)
+    assert w.frequency == pytest.approx(OMEGA, rel=1e-4)
 
 
 def test_balanced_decay_rate(system, stab):

@@ -52,6 +52,25 @@ def test_index_map_and_state_size(lemon_jeffcott):
         idx.journal(2)
 
 
+def test_journal_path_is_relative_to_the_pedestal(lemon_jeffcott):
+    """`journal_path` gives the journal's (x, y) minus its pedestal's, row by row, as
+    `journal_relative` defines it (the pedestal's states are (y, ẏ, x, ẋ))."""
+    s = lemon_jeffcott
+    qs = np.random.default_rng(0).normal(size=(5, s.index.n))
+    jx, _, jy, _ = s.index.journal(1)
+    py, _, px, _ = s.index.pedestal(1)
+    xy = s.journal_path(qs, 1)
+    np.testing.assert_array_equal(xy, np.stack([qs[:, jx] - qs[:, px], qs[:, jy] - qs[:, py]], 1))
+    for q, row in zip(qs, xy):
+        r = s.journal_relative(q)[1]
+        np.testing.assert_allclose(row, [float(r[0]), float(r[1])], rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(s.journal_path(qs[0], 1), xy[0])
+    with pytest.raises(ValueError, match=r"k = 2 is invalid: must be a journal index in \[0, 2\)"):
+        s.journal_path(qs, 2)
+    with pytest.raises(ValueError, match=r"qs has shape \(5, 11\): must be \(N, 12\)"):
+        s.journal_path(qs[:, :-1])
+
+
 def test_systems_hold_no_python_float_leaves(lemon_jeffcott):
     """Every leaf of a system is an array (g is static), so the eager entry points pass the system
     through `_arrayify` unchanged instead of rebuilding the Module on every call."""

@@ -38,12 +38,14 @@ from ._normal_form import (
 from ._postprocess import (
     Departure as Departure,
     Orbits as Orbits,
+    SettledWhirl as SettledWhirl,
     Spectrum as Spectrum,
     Waterfall as Waterfall,
     departure_speed as departure_speed,
     eccentricity_history as eccentricity_history,
     orbits as orbits,
     peak_to_peak as peak_to_peak,
+    settled_whirl as settled_whirl,
     spectrum as spectrum,
     waterfall as waterfall,
 )

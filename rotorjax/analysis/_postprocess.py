@@ -1,5 +1,5 @@
-"""Post-processing of transients: orbits, ε(t), peak-to-peak amplitude, spectra, waterfalls, and
-the speed at which a run-up departs from the balanced equilibrium branch q*(Ω).
+"""Post-processing of transients: orbits, ε(t), peak-to-peak amplitude, the settled whirl, spectra,
+waterfalls, and the speed at which a run-up departs from the balanced equilibrium branch q*(Ω).
 
 Every function takes one (unbatched) `SimulationResult` and uses only its valid rows (the run may
 have stopped at an event). Results are NumPy arrays in SI units unless a name says otherwise.
@@ -58,16 +58,13 @@ def orbits(result: SimulationResult, *, settle: float = 0.0) -> Orbits:
     fraction `settle` of the record. See `Orbits`."""
     system = result.system
     ts, qs = _rows(result, settle)
-
-    def rel(q, t):
-        return jnp.stack([jnp.stack([r[0], r[1]]) for r in system.journal_relative(q, t)])
-
-    jr = _vmap_over_rows(rel, qs, ts, result.autonomous)  # (T, nb, 2)
+    t = None if result.autonomous else ts
+    journal = np.stack([system.journal_path(qs, k, t) for k in range(len(system.bearings))])
     idx = system.index
     disks = [qs[:, [d[0], d[2]]] for d in (idx.disk(k) for k in range(len(idx.disks)))]
     disk = np.stack(disks) if disks else np.zeros((0, ts.size, 2))
     c = np.asarray([float(b.clearance) for b in system.bearings])
-    return Orbits(ts=ts, journal=np.transpose(jr, (1, 0, 2)), disk=disk, clearance=c)
+    return Orbits(ts=ts, journal=journal, disk=disk, clearance=c)
 
 
 def eccentricity_history(result: SimulationResult, *, film_based: bool = False):
@@ -94,6 +91,47 @@ def peak_to_peak(result: SimulationResult, *, settle: float = 0.5):
     o = orbits(result, settle=settle)
     span = lambda a, axis: np.max(a, axis=axis) - np.min(a, axis=axis)
     return dict(states=span(qs, 0), journal=span(o.journal, 1), disk=span(o.disk, 1))
+
+
+@dataclasses.dataclass(frozen=True)
+class SettledWhirl:
+    """The whirl of one journal over the tail of a transient (`settled_whirl`).
+
+    - `amplitude` [m]: the semi-amplitude (max − min)/2 of the journal's x relative to its
+      housing, the quantity `PeriodicOrbit.amplitude` measures on a cycle.
+    - `frequency` [rad/s]: 2π × (upward crossings of x through its mid-range − 1) / (time from the
+      first crossing to the last), each crossing placed by linear interpolation; NaN when the
+      window holds fewer than two crossings (less than one whirl period, or no whirl).
+    - `t_start` [s]: where the window begins; `samples`: the saved states in it.
+    """
+
+    amplitude: float
+    frequency: float
+    t_start: float
+    samples: int
+
+
+def settled_whirl(result: SimulationResult, *, settle: float = 0.5, journal: int = 0):
+    """The whirl of journal `journal` after the first fraction `settle` of the record: its
+    semi-amplitude and frequency (`SettledWhirl`). A run that has settled on a limit cycle gives
+    that cycle's `PeriodicOrbit.amplitude` and `frequency`, which is how a harmonic-balance or
+    shooting cycle is checked by simulation. Save a few tens of states per whirl period: the
+    semi-amplitude of sampled data is at most the true one. **Raises** `ValueError` for a window
+    with fewer than three saved states."""
+    ts, qs = _rows(result, settle)
+    if ts.size < 3:
+        raise ValueError(
+            f"settle = {settle!r} is invalid: the window from t = {ts[0]:.6g} s holds {ts.size} "
+            "saved states (at least 3 needed)"
+        )
+    t = None if result.autonomous else ts
+    x = result.system.journal_path(qs, journal, t)[:, 0]
+    lo, hi = float(x.min()), float(x.max())
+    xc = x - 0.5 * (lo + hi)
+    up = np.nonzero((xc[:-1] < 0) & (xc[1:] >= 0))[0]
+    tc = ts[up] - xc[up] * (ts[up + 1] - ts[up]) / (xc[up + 1] - xc[up])
+    freq = 2 * np.pi * (len(tc) - 1) / (tc[-1] - tc[0]) if len(tc) >= 2 else float("nan")
+    return SettledWhirl(0.5 * (hi - lo), float(freq), float(ts[0]), int(ts.size))
 
 
 def _uniform(ts, ys):
@@ -145,13 +183,7 @@ class Spectrum:
 def _whirl_signal(result, ts, qs, target):
     kind, k = target
     if kind == "journal":
-        system = result.system
-
-        def rel(q, t):
-            r = system.journal_relative(q, t)[k]
-            return jnp.stack([r[0], r[1]])
-
-        xy = _vmap_over_rows(rel, qs, ts, result.autonomous)
+        xy = result.system.journal_path(qs, k, None if result.autonomous else ts)
     elif kind == "disk":
         d = result.system.index.disk(k)
         xy = qs[:, [d[0], d[2]]]

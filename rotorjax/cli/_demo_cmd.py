@@ -140,75 +140,54 @@ def _save_times(t_end, period, n_save=N_SAVE, tail=ORBIT_TAIL, tail_periods=6.0)
     return np.concatenate([head, np.linspace(t_tail, t_end, n_tail)])
 
 
-def _amplitude(xy, c):
-    """Semi-amplitude of the journal's x motion over the saved tail [c_b]."""
-    import numpy as np
-
-    x = xy[:, 0]
-    return float((np.max(x) - np.min(x)) / 2 / c)
-
-
 def _journal_xy(result):
-    """Journal 0's (x, y) at the valid saved times, then at the run's end (an event's state)."""
+    """Journal 0's (x, y) relative to its housing at the valid saved times, then at the run's end
+    (an event's state): the orbit drawn."""
     import numpy as np
 
-    jx, jy = result.system.index.journal(0)[0], result.system.index.journal(0)[2]
-    ok = np.asarray(result.valid)
-    ts = np.append(np.asarray(result.ts)[ok], float(result.t_final))
-    qs = np.concatenate([np.asarray(result.qs)[ok], np.asarray(result.q_final)[None]])
-    return ts, qs[:, [jx, jy]]
-
-
-def _nearest_orbit(branch, omega, indices):
-    """The branch orbit among `indices` whose speed is nearest `omega` (the guess for a solve)."""
-    indices = list(indices)
-    k = min(indices, key=lambda j: abs(float(branch.omega[j]) - omega))
-    return branch.orbits[k]
+    ts, qs = result.trimmed()
+    ts = np.append(ts, float(result.t_final))
+    qs = np.concatenate([qs, np.asarray(result.q_final)[None]])
+    return ts, result.system.journal_path(qs, 0, None if result.autonomous else ts)
 
 
 def _cycle_xy(system, orbit):
     """Journal 0's (x, y) over one period of a `PeriodicOrbit`, closed."""
     import numpy as np
 
-    jx, jy = system.index.journal(0)[0], system.index.journal(0)[2]
-    qs = np.asarray(orbit.orbit)[:, [jx, jy]]
-    return np.concatenate([qs, qs[:1]])
+    xy = system.journal_path(orbit.orbit)
+    return np.concatenate([xy, xy[:1]])
 
 
 def _normal_form_xy(h, omega, n=200):
     """Journal 0's (x, y) over one period of the normal form's cycle at Ω (Eqs. 40–42)."""
     import numpy as np
 
-    T = float(h.period(omega))
-    qs = np.asarray(h.state(omega, np.linspace(0.0, T, n)))
-    jx, jy = h.system.index.journal(0)[0], h.system.index.journal(0)[2]
-    return qs[:, [jx, jy]]
-
-
-def _start_inside(orbit, factor):
-    """A state `factor` × the cycle's offset from its mean (the centre of the orbit)."""
-    import numpy as np
-
-    centre = np.asarray(orbit.orbit).mean(axis=0)
-    return centre + factor * (np.asarray(orbit.state) - centre)
+    t = np.linspace(0.0, float(h.period(omega)), n)
+    return h.system.journal_path(np.asarray(h.state(omega, t)))
 
 
 def _transient(system, omega, q0, t_end, period, c, **info):
     """One simulation, summarised: how it ended, its final semi-amplitude and radial offset."""
     import numpy as np
 
-    from ..analysis import simulate
+    from ..analysis import settled_whirl, simulate
 
     save = _save_times(t_end, period)
     r = simulate(system, omega, q0, float(save[-1]), saveat=save, rtol=1e-7, throw=False)
     ts, xy = _journal_xy(r)
-    tail = ts >= save[int(N_SAVE * (1 - ORBIT_TAIL))]
+    t_tail = save[int(N_SAVE * (1 - ORBIT_TAIL))]  # the dense samples over the last periods
+    saved = r.trimmed()[0]
+    final = None
+    if np.sum(saved >= t_tail) > 10:
+        settle = (t_tail - saved[0]) / (saved[-1] - saved[0])
+        final = settled_whirl(r, settle=settle).amplitude / c
     return {
         **info,
         "speed_over_omega_th": omega / info.pop("omega_th"),
         "t_end_s": float(ts[-1]),
         "ended_by": r.event or ("t_end" if bool(r.succeeded) else r.message),
-        "final_amplitude_c": _amplitude(xy[tail], c) if tail.sum() > 10 else None,
+        "final_amplitude_c": final,
         "final_offset_c": float(np.hypot(*xy[-1]) / c),
         "_xy": xy,
     }
@@ -251,7 +230,7 @@ def _run_case(h, cfg, c):
             _transient(
                 system,
                 float(orb.omega),
-                _start_inside(orb, f),
+                orb.scaled_state(f),
                 t_end,
                 float(orb.period),
                 c,
@@ -291,7 +270,7 @@ def _run_case(h, cfg, c):
             if b.folds and v.omega_jump == b.folds[0].omega:
                 start = b.orbits[b.folds[0].index]  # the cycle where the small branch folds
             else:  # the last stable small cycle before it loses stability
-                start = _nearest_orbit(b, w_jump, small)
+                start = b.orbits[b.nearest(w_jump, small)]
             runs.append(
                 _transient(
                     system,
@@ -308,7 +287,7 @@ def _run_case(h, cfg, c):
             )
             if np.isfinite(v.jump_amplitude):
                 big = [j for j in range(fold_k, len(b)) if b.stable[j]]
-                big_orb = _nearest_orbit(b, omega_b, big)
+                big_orb = b.orbits[b.nearest(omega_b, big)]
                 cycles["large"].append(
                     (_cycle_xy(system, big_orb), "large stable cycle (branch)", "-.")
                 )

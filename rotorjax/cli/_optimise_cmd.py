@@ -227,10 +227,8 @@ def _figures(model, settings, before, after, out: Path):
             sup = bool(h.supercritical)
             om_c = float(h.omega_th) * (1.02 if sup else 0.98)
             t = np.linspace(0.0, float(h.period(om_c)), N_ORBIT)
-            qs = np.asarray(h.state(om_c, t))
-            rel = system.journal_relative(qs.T)
             c = float(system.bearings[0].clearance)
-            x, y = np.asarray(rel[0][0]) / c, np.asarray(rel[0][1]) / c
+            x, y = (system.journal_path(np.asarray(h.state(om_c, t))) / c).T
             kind = "supercritical (stable cycle)" if sup else "subcritical (unstable cycle)"
             oax.plot(x, y, color=color)
             tt = np.linspace(0, 2 * np.pi, 200)

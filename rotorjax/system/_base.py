@@ -318,6 +318,24 @@ class AbstractSystem(eqx.Module):
             rel.append((x - xh, y - yh, vx - vxh, vy - vyh))
         return rel
 
+    def journal_path(self, qs, k: int = 0, ts=None) -> np.ndarray:
+        """Journal `k`'s position (x, y) relative to its housing [m] along states `qs` (shape
+        `(N, n)`, or `(n,)` for one state), shape `(N, 2)` (or `(2,)`): the coordinates in which
+        eccentricity, orbit plots and `PeriodicOrbit.amplitude` are measured. `ts` [s] `(N,)`:
+        the states' times, needed only for a moving foundation. **Raises** `ValueError` for a
+        journal index outside `[0, bearings)` or states of the wrong length."""
+        n_b = len(self.bearings)
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k < n_b:
+            raise ValueError(f"k = {k!r} is invalid: must be a journal index in [0, {n_b})")
+        q = np.asarray(qs, dtype=float)
+        if q.shape[-1:] != (self.index.n,) or q.ndim > 2:
+            raise ValueError(
+                f"qs has shape {q.shape}: must be (N, {self.index.n}) or ({self.index.n},)"
+            )
+        t = None if ts is None else np.asarray(ts, dtype=float)
+        x, y, _, _ = self.journal_relative(q.T, t)[k]  # one row per state: elementwise per time
+        return np.stack([np.asarray(x), np.asarray(y)], axis=-1)
+
     def unchecked(self) -> AbstractSystem:
         """This system with the bearings' shell checks off, for solver iterations (see
         `rotorjax.bearing.without_shell_check`); solvers check their converged state with

@@ -79,6 +79,24 @@ class CycleBranch(eqx.Module):
     def __len__(self) -> int:
         return int(self.omega.shape[0])
 
+    def nearest(self, omega, among=None) -> int:
+        """The index of the point whose speed is nearest `omega` [rad/s], over the indices in
+        `among` (default every point): e.g. `among=np.flatnonzero(branch.stable)` for the nearest
+        stable cycle, a start or a guess for a solve at `omega`. **Raises** `ValueError` when
+        `among` is empty or names an index outside the branch, or when `omega` is not finite."""
+        omega = float(omega)
+        if not np.isfinite(omega):
+            raise ValueError(f"omega = {omega} is invalid: must be a finite speed [rad/s]")
+        idx = np.arange(len(self)) if among is None else np.asarray(among, dtype=int).ravel()
+        if idx.size == 0:
+            raise ValueError("among is empty: no branch point to choose from")
+        bad = idx[(idx < 0) | (idx >= len(self))]
+        if bad.size:
+            raise ValueError(
+                f"among = {idx.tolist()} is invalid: indices must lie in [0, {len(self)})"
+            )
+        return int(idx[np.argmin(np.abs(np.asarray(self.omega)[idx] - omega))])
+
 
 def _counts(mult) -> tuple[int, int, int]:
     """Unstable non-trivial multipliers: (real > 1, real < −1, complex pairs outside)."""

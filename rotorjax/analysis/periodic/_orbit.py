@@ -258,3 +258,22 @@ class PeriodicOrbit(eqx.Module):
     def relaxation_time(self) -> float:
         rho = self.spectral_radius
         return float(self.period) / -float(np.log(rho)) if 0.0 < rho < 1.0 else float("inf")
+
+    @property
+    def centre(self) -> np.ndarray:
+        """The orbit's centre: its state averaged over one period (the samples are uniform in
+        time), shape `(n,)`. For a whirl about a stable or unstable equilibrium it lies near that
+        equilibrium; the two differ by the cycle's mean shift, which grows with its amplitude."""
+        return np.asarray(self.orbit).mean(axis=0)
+
+    def scaled_state(self, factor: float) -> np.ndarray:
+        """The state at t = 0 moved along its offset from `centre` to `factor` times that
+        offset: `centre + factor·(state − centre)`, shape `(n,)`. `factor` 1 is `state` itself;
+        0.9 and 1.1 start a simulation just inside and just outside the cycle, the test of its
+        stability that a transient gives (a stable cycle draws both back, an unstable one sends
+        them apart). **Raises** `ValueError` for a non-finite `factor`."""
+        factor = float(factor)
+        if not np.isfinite(factor):
+            raise ValueError(f"factor = {factor} is invalid: must be a finite number")
+        centre = self.centre
+        return centre + factor * (np.asarray(self.state) - centre)
