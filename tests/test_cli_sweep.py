@@ -7,12 +7,15 @@ import math
 from pathlib import Path
 
 import equinox as eqx
+import jax
 import matplotlib.image
 import numpy as np
 import pytest
 
+from rotorjax import _programs
+from rotorjax.analysis._sweep import _chunk
 from rotorjax.cli import main
-from rotorjax.cli._sweep_cmd import build_points, parse_vary, stack_systems
+from rotorjax.cli._sweep_cmd import LEAVES, build_points, parse_vary, stack_systems
 from rotorjax.model._bearing import RPM, load_toml
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -76,31 +79,40 @@ def test_vary_grid_first_field_fastest(groups):
     assert data["jeffcott"]["gamma"] == 0.5  # the file's table is not edited
 
 
+def _row(leaves, i):
+    return {LEAVES: tuple(x[i] for x in leaves)}
+
+
 def test_stacked_systems_unstack_to_each_point(groups, tmp_path):
-    """`make(i)` of the stacked batch is exactly the system the reader builds for point i, for
-    the groups form and for a TTMM rotor whose every bearing is set."""
+    """`make` of point i's rows of the stacked leaves is exactly the system the reader builds for
+    point i, for the groups form and for a TTMM rotor whose every bearing is set. `make` holds no
+    arrays (a partial over the structure), so the sweep's program can be keyed for the store."""
     p, data = load_toml(groups)
     vary = parse_vary("gamma=0.1:1:3,stiffness_bar=1:5:2", log=True)
     points, models = build_points(data, vary, "", str(p))
-    make = stack_systems(models, [f for f, _ in vary])
+    make, leaves = stack_systems(models, [f for f, _ in vary])
+    assert all(x.shape[0] == len(models) for x in leaves)
     for i, m in enumerate(models):
-        assert eqx.tree_equal(make({"point": i}), m.system, typematch=False)
-    assert not eqx.tree_equal(make({"point": 0}), models[1].system, typematch=False)
+        assert eqx.tree_equal(make(_row(leaves, i)), m.system, typematch=False)
+    assert not eqx.tree_equal(make(_row(leaves, 0)), models[1].system, typematch=False)
+    assert not any(eqx.is_array(x) for x in jax.tree_util.tree_leaves(make.keywords))
+    args = (make, {LEAVES: leaves}, np.ones((len(models), 2)), 24, 0.6, "kuznetsov", None)
+    assert _programs._key(_chunk, args, {}) is not None
 
     path = tmp_path / "rotor.toml"
     path.write_text(ROTOR)
     p, data = load_toml(path)
     vary = parse_vary("bearing.viscosity=0.01:0.03:3", log=False)
     points, models = build_points(data, vary, "", str(p))
-    make = stack_systems(models, ["bearing.viscosity"])
+    make, leaves = stack_systems(models, ["bearing.viscosity"])
     for i, m in enumerate(models):
-        s = make({"point": i})
+        s = make(_row(leaves, i))
         assert [float(b.viscosity) for b in s.bearings] == [points[i]["bearing.viscosity"]] * 2
         assert eqx.tree_equal(s, m.system, typematch=False)
     vary = parse_vary("bearing[1].viscosity=0.01:0.03:2", log=False)
     _, models = build_points(data, vary, "", str(p))
-    s = stack_systems(models, ["bearing[1].viscosity"])({"point": 1})
-    assert [float(b.viscosity) for b in s.bearings] == [0.02, 0.03]
+    make, leaves = stack_systems(models, ["bearing[1].viscosity"])
+    assert [float(b.viscosity) for b in make(_row(leaves, 1)).bearings] == [0.02, 0.03]
 
 
 @pytest.mark.parametrize(

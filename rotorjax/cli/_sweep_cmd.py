@@ -209,12 +209,31 @@ def build_points(data: dict, vary, where: str, source: str):
     return points, models
 
 
-def stack_systems(models, fields):
-    """One batched system (every float leaf stacked along a new leading axis) and its unstacking
-    `make(i)`. **Raises:** `ModelError` when the points do not share one structure."""
+LEAVES = "system_leaves"
+"""The sweep parameter that carries the stacked model leaves (`stack_systems`); it is taken out
+of the result's `params` before the table is written."""
+
+
+def _point_system(point, treedef, static):
+    """One point's system from its rows of the stacked leaves (`point[LEAVES]`)."""
     import equinox as eqx
     import jax
-    import jax.numpy as jnp
+
+    return eqx.combine(jax.tree_util.tree_unflatten(treedef, list(point[LEAVES])), static)
+
+
+def stack_systems(models, fields):
+    """`(make, leaves)`: every float leaf of the points' systems stacked along a new leading axis
+    (`leaves`, a tuple of arrays with one row per point), and `make(point)`, which rebuilds one
+    point's system from `point[LEAVES]`, its rows. The leaves travel as a sweep parameter and
+    `make` is a `functools.partial` of a module-level function over the shared structure, so the
+    sweep's compiled program can be keyed and kept on disk (`rotorjax._programs`), as a closure
+    over the arrays could not. **Raises:** `ModelError` when the points do not share one
+    structure."""
+    import functools
+
+    import equinox as eqx
+    import jax
     import numpy as np
 
     def numeric(x):
@@ -237,14 +256,8 @@ def stack_systems(models, fields):
             )
         for col, x in zip(columns, leaves, strict=True):
             col.append(np.asarray(x))
-    stacked = [jnp.asarray(np.stack(col)) for col in columns]
-
-    def make(point):
-        i = point["point"]
-        dyn = jax.tree_util.tree_unflatten(treedef, [x[i] for x in stacked])
-        return eqx.combine(dyn, static0)
-
-    return make
+    stacked = tuple(np.stack(col) for col in columns)
+    return functools.partial(_point_system, treedef=treedef, static=static0), stacked
 
 
 def _range(args, models):
@@ -276,6 +289,7 @@ def _subset(res, rows):
 
 
 def run(args) -> int:
+    import equinox as eqx
     import numpy as np
 
     from .. import plot
@@ -287,7 +301,7 @@ def run(args) -> int:
     vary = parse_vary(args.vary, args.log)
     fields = [f for f, _ in vary]
     points, models = build_points(data, vary, f"{p.name}: ", str(p))
-    make = stack_systems(models, fields)
+    make, leaves = stack_systems(models, fields)
     lo, hi = _range(args, models)
     out = Path(args.out)
     try:
@@ -297,8 +311,8 @@ def run(args) -> int:
             f"--out = {args.out} is invalid: cannot create it ({e.strerror})"
         ) from None
     n = len(points)
-    params = {"point": np.arange(n)}
-    params.update({f: np.array([pt[f] for pt in points]) for f in fields})
+    params = {f: np.array([pt[f] for pt in points]) for f in fields}
+    params[LEAVES] = leaves
     print(
         f"rotorjax sweep: {p.name}, {n} points ("
         + ", ".join(f"{f} = {v[0]:g}…{v[-1]:g} ({len(v)})" for f, v in vary)
@@ -316,6 +330,7 @@ def run(args) -> int:
         progress=True,
         verdict=bool(args.verdict),
     )
+    res = eqx.tree_at(lambda r: r.params, res, {f: res.params[f] for f in fields})
     files = {"csv": out / "sweep.csv", "json": out / "sweep.json", "chart": out / "sweep.png"}
     res.to_csv(files["csv"])
     rows = res.rows()
