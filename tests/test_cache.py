@@ -152,6 +152,18 @@ def test_help_imports_neither_jax_nor_matplotlib():
         assert len(text) > 200, argv  # the help text itself was printed
 
 
+def test_importing_the_analyses_leaves_diffrax_unloaded():
+    """The analyses, the model layer and the bearing and stability commands import no diffrax:
+    it loads with the first transient or shooting flow, so a command that runs neither does not
+    pay its import."""
+    code = (
+        "import sys, rotorjax, rotorjax.analysis, rotorjax.model, rotorjax.cli._bearing_cmd, "
+        "rotorjax.cli._stability_cmd; print('diffrax' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip().splitlines()[-1] == "False"
+
+
 def test_first_run_on_a_terminal_says_what_it_compiles(tmp_path):
     """stderr on a terminal (a pty): the cold run names its compiling step once, the warm run
     says nothing; stdout (the table) is untouched."""

@@ -15,7 +15,8 @@ leaves the solver: a step that keeps landing there ends the run with a failed `s
 
 from __future__ import annotations
 
-import diffrax
+from typing import TYPE_CHECKING
+
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -28,6 +29,9 @@ from .._results import SimulationError, Status, message, messages_for
 from ..system._base import AbstractSystem
 from ..system._excitation import AbstractSpeedProfile, ConstantSpeed
 from ._stability import _jacobian_modes
+
+if TYPE_CHECKING:  # diffrax is imported where a solve runs: `import rotorjax` skips it
+    import diffrax
 
 # The statuses of `SimulationResult.status` (one vocabulary for the package:
 # `rotorjax._results`).
@@ -209,6 +213,8 @@ def _rhs_evaluations(solver, num_steps, steady: bool):
     """Right-hand-side evaluations of an explicit RK solve: 2 for the initial step size, one
     initial stage for FSAL tableaus, the new stages of every step (accepted or rejected), and one
     per step (plus one at t0) for the steady-state condition."""
+    import diffrax
+
     tab = getattr(solver, "tableau", None)
     if not isinstance(solver, diffrax.AbstractERK) or tab is None:
         return -jnp.ones_like(num_steps)
@@ -240,6 +246,8 @@ def _solve(
     root_finder,
     controller_kw,
 ):
+    import diffrax
+
     dtype = q0.dtype
     scale, w_ref = state_scale(system, dtype)
     q_ref = q0
@@ -435,6 +443,8 @@ def simulate(
     `steady_state` on a non-autonomous system, or a bad `rub_limit`. `SimulationError` (with
     `throw=True`) naming the time reached and the state's ε when the solver fails.
     """
+    import diffrax
+
     # --- trace-time validation -----------------------------------------------------------------
     if not isinstance(system, AbstractSystem):
         raise ValueError(f"system = {system!r} is invalid: must be a rotorjax.system system")
@@ -579,6 +589,8 @@ def _spectrum_ratio(system, omega, q0, t0):
 def _choose_solver(system, omega, q0, t0, t1, solver, max_steps):
     """The solver ("auto": by the spectrum at `q0`) and the step budget (None: by the run's
     length in whirl periods and, for an explicit solver, its stability-bound steps)."""
+    import diffrax
+
     auto = solver is None or (isinstance(solver, str) and solver == "auto")
     if isinstance(solver, str) and not auto:
         raise ValueError(

@@ -4,8 +4,8 @@ balance (default) or by shooting."""
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
-import diffrax
 import jax.numpy as jnp
 import numpy as np
 
@@ -32,6 +32,9 @@ from ._orbit import (
 )
 from ._shooting import _config, _finish, _guess_size, _solve_arclength, periodic_orbit
 from ._steps import STEP_CONTROL
+
+if TYPE_CHECKING:
+    import diffrax
 
 
 def continue_cycles(

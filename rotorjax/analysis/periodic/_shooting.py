@@ -34,8 +34,8 @@ makes the flow fail (as in `simulate`), and the orbit reports it.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
-import diffrax
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -55,6 +55,9 @@ from ._orbit import (
     orbit_status,
 )
 
+if TYPE_CHECKING:  # diffrax is imported where a flow runs: `import rotorjax` skips it
+    import diffrax
+
 
 class _Config(eqx.Module):
     solver: diffrax.AbstractSolver = eqx.field(static=True)
@@ -69,6 +72,7 @@ class _Config(eqx.Module):
 def _flow(problem, u0, duration, omega, cfg, ts=None):
     """u(duration) from u0 (and u at the normalised times `ts` ⊂ [0, 1] when given): one
     `diffeqsolve` in normalised time s ∈ [0, 1], du/ds = duration·f(u). NaN when it fails."""
+    import diffrax
 
     def vf(s, u, args):
         return duration * problem.rhs(u, omega)
@@ -183,6 +187,8 @@ def _analyse(problem, U, T, omega, cfg, n_save):
 
 
 def _config(solver, rtol, atol, max_steps, n_segments, newton_tol, max_newton):
+    import diffrax
+
     n_segments = int(n_segments)
     if n_segments < 1:
         raise ValueError(f"n_segments = {n_segments!r} is invalid: must be an integer >= 1")
