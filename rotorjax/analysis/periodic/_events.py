@@ -46,6 +46,7 @@ class CycleBranch(eqx.Module):
       orbit), `hopf`: the `HopfResult` (or None).
     - `stats`: `points`, `newton_steps`, `flow_evaluations` (one-period integrations, with or
       without tangents), `rejected_steps`.
+    - `nearest(omega, among)`: the index of the point nearest a speed (e.g. among the stable).
     """
 
     omega: np.ndarray

@@ -201,6 +201,8 @@ class PeriodicOrbit(eqx.Module):
     - `method`: "shooting" or "harmonic_balance"; for harmonic balance, `harmonics`: the Fourier
       coefficients of the scaled state (rows a_0, a_1…a_H, b_1…b_H) and `truncation_error`: the
       2H-harmonic residual at the H-harmonic solution, relative (NaN for shooting).
+    - `centre`: the state averaged over the period; `scaled_state(factor)`: a start `factor` ×
+      the cycle's offset from it, to check the cycle's stability by simulation.
     """
 
     omega: float
