@@ -180,6 +180,35 @@ def test_negative_value_in_exponent_form_reaches_its_check(capsys):
     assert "--clearance = -75e-6 is invalid: must be > 0" in err, err
 
 
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["demo", "--quick"],
+        ["sweep", str(ROOT / "examples/jeffcott_groups.toml"), "--vary", "gamma=0.1:1:2"],
+        [
+            "optimise",
+            str(ROOT / "examples/jeffcott.toml"),
+            "--vary",
+            "preload",
+            "--maximise",
+            "threshold",
+        ],
+        ["response", str(ROOT / "examples/rotor.toml")],
+        ["simulate", str(ROOT / "examples/jeffcott.toml"), "--t1", "0.01"],
+    ],
+    ids=lambda argv: argv[0],
+)
+def test_out_must_name_a_folder_that_can_be_made(argv, tmp_path, capsys):
+    """`--out ''` (which would write into the current directory) and a folder under a file both
+    fail at once, naming `--out`, before any analysis runs."""
+    assert main([*argv, "--out", ""]) == 2
+    assert "--out = '' is invalid: must name a folder" in capsys.readouterr().err
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert main([*argv, "--out", str(blocker / "sub")]) == 2
+    assert f"--out = {blocker / 'sub'} is invalid: cannot create it" in capsys.readouterr().err
+
+
 def test_notebooks_use_public_names_only():
     private = re.compile(r"(from|import) rotorjax(\.\w+)*\._\w+")
     for nb in sorted((ROOT / "notebooks").glob("*.ipynb")):

@@ -23,10 +23,8 @@ import math
 import sys
 import time
 import warnings
-from pathlib import Path
 
-from ..model import _bearing as _model
-from ._report import demo_text, run_words, wrap
+from ._report import demo_text, output_folder, run_words, wrap
 
 HELP = "the Jeffcott rotor on lemon-bore bearings: Γ sweep, Hopf types, nonlinear verdicts, whirl"
 DESCRIPTION = """\
@@ -541,13 +539,7 @@ def run(args) -> int:
 
     t_start = time.perf_counter()
     cfg = QUICK if args.quick else FULL
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise _model.ModelError(
-            f"--out = {args.out} is invalid: cannot create it ({e.strerror})"
-        ) from None
+    out = output_folder(args.out)
     files = {
         "stability": out / "stability.png",
         "whirl_ratio": out / "whirl_ratio.png",

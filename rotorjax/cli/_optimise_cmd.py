@@ -261,7 +261,7 @@ def _figures(model, settings, before, after, out: Path):
 
 def run(args) -> int:
     from .. import __version__, design
-    from ._report import optimise_text, safe_print
+    from ._report import optimise_text, output_folder, safe_print
     from ._stability_cmd import _no_async_dispatch, _settings
 
     _no_async_dispatch()
@@ -277,11 +277,7 @@ def run(args) -> int:
         max_steps = 0
     if max_steps < 1:
         raise _model._bad("--max-steps", args.max_steps, "must be an integer >= 1")
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise ModelError(f"--out = {out} is invalid: cannot create it ({e.strerror})") from None
+    out = output_folder(args.out)
 
     from ..bearing import AbstractReynoldsBearing
 

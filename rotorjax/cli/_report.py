@@ -36,6 +36,23 @@ def failure(e: BaseException) -> str:
     return lines[0] if lines else type(e).__name__
 
 
+def output_folder(raw):
+    """The `--out` folder as a `Path`, created if missing. **Raises** `ModelError` naming `--out`
+    when it is empty (which would write into the current directory) or cannot be created."""
+    from pathlib import Path
+
+    if not str(raw).strip():
+        raise _model.ModelError(f"--out = {str(raw)!r} is invalid: must name a folder")
+    out = Path(raw)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise _model.ModelError(
+            f"--out = {raw} is invalid: cannot create it ({e.strerror})"
+        ) from None
+    return out
+
+
 def safe_print(text: str) -> None:
     try:
         print(text)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..model import _system as _system_model
 from ..model._bearing import RPM, ModelError
-from ._report import failure, response_text, safe_print
+from ._report import failure, output_folder, response_text, safe_print
 from ._stability_cmd import _no_async_dispatch, parse_count, parse_range
 
 HELP = "linear unbalance response: Bode and polar plots, peaks, API 684 separation margins"
@@ -103,10 +103,7 @@ def analyse(model, speed_range_rpm, n_points, operating_rpm, out: Path) -> dict:
         )
     except (ValueError, eqx.EquinoxRuntimeError) as e:
         raise SolveFailed(failure(e)) from None
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise ModelError(f"--out = {out} is invalid: cannot create it ({e.strerror})") from None
+    out = output_folder(out)
     amp = np.asarray(res.amplitude, float)
     lag = res.phase_lag
     header = ["speed_rpm"] + [
@@ -166,7 +163,7 @@ def run(args) -> int:
         else model.analysis.speed_range_rpm
     )
     try:
-        doc = analyse(model, rng, n, operating, Path(args.out))
+        doc = analyse(model, rng, n, operating, output_folder(args.out))
     except SolveFailed as e:
         print(f"rotorjax response: error: {e}", file=sys.stderr)
         return 1

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..model import _bearing as _model, _system as _system_model
 from ..model._bearing import RPM, ModelError
-from ._report import failure, safe_print, simulate_text
+from ._report import failure, output_folder, safe_print, simulate_text
 from ._stability_cmd import _no_async_dispatch
 
 HELP = "nonlinear transient at one speed: orbit, ε(t), spectrum and the response as CSV"
@@ -205,10 +205,7 @@ def analyse(model, speed_rpm, t1, kick_um, out: Path, *, chunks=DEFAULT_CHUNKS, 
         )
     res = integrate(system, omega, q0, t1, chunks=chunks, progress=progress)
 
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise ModelError(f"--out = {out} is invalid: cannot create it ({e.strerror})") from None
+    out = output_folder(out)
 
     o = post.orbits(res)
     nb = o.journal.shape[0]
@@ -291,7 +288,13 @@ def run(args) -> int:
     t1 = _t1(args, speed * RPM)
     try:
         doc = analyse(
-            model, speed, t1, kick, Path(args.out), chunks=chunks, progress=not args.no_progress
+            model,
+            speed,
+            t1,
+            kick,
+            output_folder(args.out),
+            chunks=chunks,
+            progress=not args.no_progress,
         )
     except SolveFailed as e:
         print(f"rotorjax simulate: error: {e}", file=sys.stderr)

@@ -14,11 +14,10 @@ import itertools
 import json
 import math
 import sys
-from pathlib import Path
 
 from ..model import _bearing as _model, _system as _system_model
 from ..model._bearing import RPM, ModelError
-from ._report import sweep_table
+from ._report import output_folder, sweep_table
 
 HELP = "sweep a model file's fields: threshold speed, Hopf type, whirl ratio, nonlinear verdict"
 DESCRIPTION = """\
@@ -303,13 +302,7 @@ def run(args) -> int:
     points, models = build_points(data, vary, f"{p.name}: ", str(p))
     make, leaves = stack_systems(models, fields)
     lo, hi = _range(args, models)
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise ModelError(
-            f"--out = {args.out} is invalid: cannot create it ({e.strerror})"
-        ) from None
+    out = output_folder(args.out)
     n = len(points)
     params = {f: np.array([pt[f] for pt in points]) for f in fields}
     params[LEAVES] = leaves
