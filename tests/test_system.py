@@ -65,7 +65,9 @@ def test_journal_path_is_relative_to_the_pedestal(lemon_jeffcott):
         r = s.journal_relative(q)[1]
         np.testing.assert_allclose(row, [float(r[0]), float(r[1])], rtol=0, atol=1e-15)
     np.testing.assert_array_equal(s.journal_path(qs[0], 1), xy[0])
-    with pytest.raises(ValueError, match=r"k = 2 is invalid: must be a journal index in \[0, 2\)"):
+    with pytest.raises(
+        ValueError, match=r"bearing index = 2 is invalid: must be an integer in \[0, 2\)"
+    ):
         s.journal_path(qs, 2)
     with pytest.raises(ValueError, match=r"qs has shape \(5, 11\): must be \(N, 12\)"):
         s.journal_path(qs[:, :-1])

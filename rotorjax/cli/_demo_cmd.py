@@ -175,7 +175,7 @@ def _transient(system, omega, q0, t_end, period, c, **info):
     r = simulate(system, omega, q0, float(save[-1]), saveat=save, rtol=1e-7, throw=False)
     ts, xy = _journal_xy(r)
     t_tail = save[int(N_SAVE * (1 - ORBIT_TAIL))]  # the dense samples over the last periods
-    saved = r.trimmed()[0]
+    saved = ts[:-1]  # the valid saved times (`_journal_xy` appends the run's end)
     final = None
     if np.sum(saved >= t_tail) > 10:
         settle = (t_tail - saved[0]) / (saved[-1] - saved[0])

@@ -82,7 +82,8 @@ def peak_rows(peaks) -> list[dict]:
 
 
 def analyse(model, speed_range_rpm, n_points, operating_rpm, out: Path) -> dict:
-    """Compute the response, write the files to `out`; **returns** the JSON document."""
+    """Compute the response, write the files to `out` (an existing folder: `output_folder`);
+    **returns** the JSON document."""
     import equinox as eqx
     import numpy as np
 
@@ -103,7 +104,6 @@ def analyse(model, speed_range_rpm, n_points, operating_rpm, out: Path) -> dict:
         )
     except (ValueError, eqx.EquinoxRuntimeError) as e:
         raise SolveFailed(failure(e)) from None
-    out = output_folder(out)
     amp = np.asarray(res.amplitude, float)
     lag = res.phase_lag
     header = ["speed_rpm"] + [

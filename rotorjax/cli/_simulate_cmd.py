@@ -178,7 +178,8 @@ def integrate(system, omega, q0, t1, *, chunks=DEFAULT_CHUNKS, progress=True, **
 
 
 def analyse(model, speed_rpm, t1, kick_um, out: Path, *, chunks=DEFAULT_CHUNKS, progress=True):
-    """Run the transient, write the files to `out`; **returns** the JSON document."""
+    """Run the transient, write the files to `out` (an existing folder: `output_folder`);
+    **returns** the JSON document."""
     import equinox as eqx
     import numpy as np
 
@@ -204,8 +205,6 @@ def analyse(model, speed_rpm, t1, kick_um, out: Path, *, chunks=DEFAULT_CHUNKS, 
             "clearance (ε ≥ 1)"
         )
     res = integrate(system, omega, q0, t1, chunks=chunks, progress=progress)
-
-    out = output_folder(out)
 
     o = post.orbits(res)
     nb = o.journal.shape[0]

@@ -324,9 +324,7 @@ class AbstractSystem(eqx.Module):
         eccentricity, orbit plots and `PeriodicOrbit.amplitude` are measured. `ts` [s] `(N,)`:
         the states' times, needed only for a moving foundation. **Raises** `ValueError` for a
         journal index outside `[0, bearings)` or states of the wrong length."""
-        n_b = len(self.bearings)
-        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k < n_b:
-            raise ValueError(f"k = {k!r} is invalid: must be a journal index in [0, {n_b})")
+        self.index.journal(k)  # the index's own range check
         q = np.asarray(qs, dtype=float)
         if q.shape[-1:] != (self.index.n,) or q.ndim > 2:
             raise ValueError(
