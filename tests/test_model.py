@@ -462,3 +462,30 @@ def test_linear_bearing_speeds_are_checked_by_the_class():
     assert info.value.rule == "must be finite, >= 0 and strictly increasing [rad/s]"
     spec = _linear.linear_bearing({"kxx": [1e8, 2e8], "speeds": [0, 3000]}, "b")
     assert spec.speeds_rpm == (0.0, 3000.0)
+
+
+def test_each_bearing_of_a_file_is_built_once(monkeypatch):
+    """Reading a file builds each bearing once: the build that checks its fields makes the object
+    the system then holds (the class's constructor is not called a second time)."""
+    import rotorjax.bearing as B
+
+    data = tomllib.loads((Path(__file__).parent.parent / "examples" / "rotor.toml").read_text())
+    data["bearing"][1] = {"node": data["bearing"][1]["node"], "type": "linear", "kxx": 1e8}
+    calls = {"LemonBoreBearing": 0, "LinearBearing": 0}
+    for name in calls:
+        cls = getattr(B, name)
+
+        def counted(*args, _cls=cls, _name=name, **kwargs):
+            calls[_name] += 1
+            return _cls(*args, **kwargs)
+
+        monkeypatch.setattr(B, name, counted)
+    model = M.read(data)
+    assert calls == {"LemonBoreBearing": 1, "LinearBearing": 1}
+    first, second = model.system.bearings
+    assert type(first).__name__ == "LemonBoreBearing" and type(second).__name__ == "LinearBearing"
+    # The spec hands back the object it made, and still equals (and hashes as) a fresh spec.
+    spec = model.bearings[0]
+    assert spec.build() is first and calls["LemonBoreBearing"] == 1
+    fresh = _bearing.BearingSpec(**{f: getattr(spec, f) for f in spec.__dataclass_fields__})
+    assert fresh == spec and hash(fresh) == hash(spec) and repr(fresh) == repr(spec)

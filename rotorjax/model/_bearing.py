@@ -146,8 +146,24 @@ class ModelError(ValueError):
     """Bad model input. The message is one line: where, the value as given, and the valid range."""
 
 
+class BuiltOnce:
+    """A spec whose `build()` makes its bearing once (`_make`) and then returns that same,
+    immutable object: reading a file builds each bearing to check it (its class validates the
+    fields), and the system made from the file uses the bearing already built. The object is kept
+    outside the dataclass fields, so equality, hashing, `repr` and `dataclasses.replace` ignore
+    it."""
+
+    def build(self):
+        """The bearing this spec describes (imports JAX), made on the first call."""
+        built = self.__dict__.get("_built")
+        if built is None:
+            built = self._make()
+            object.__setattr__(self, "_built", built)  # the dataclass is frozen
+        return built
+
+
 @dataclasses.dataclass(frozen=True)
-class BearingSpec:
+class BearingSpec(BuiltOnce):
     """A validated bearing description (SI, angles in degrees). `build()` makes the bearing."""
 
     type: str
@@ -171,7 +187,7 @@ class BearingSpec:
     pad_thickness: float | None = None
     pivot_stiffness: float | None = None
 
-    def build(self):
+    def _make(self):
         """The `rotorjax.bearing` object this spec describes (imports JAX)."""
         from .. import bearing as B
 

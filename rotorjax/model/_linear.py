@@ -19,7 +19,7 @@ COEFFICIENTS = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
 
 
 @dataclasses.dataclass(frozen=True)
-class LinearBearingSpec:
+class LinearBearingSpec(_model.BuiltOnce):
     """A validated `type = "linear"` bearing: `stiffness` and `damping` per speed, each a tuple of
     ((xx, xy), (yx, yy)) rows [N/m, N·s/m], `speeds_rpm` (None: constant), `clearance` [m], the
     length scale. `build()` makes the `rotorjax.bearing.LinearBearing`."""
@@ -30,7 +30,7 @@ class LinearBearingSpec:
     clearance: float
     type: str = "linear"
 
-    def build(self):
+    def _make(self):
         from ..bearing import LinearBearing
 
         if self.speeds_rpm is None:
