@@ -17,12 +17,15 @@ grid 16×64 (8×32 with --quick). The Hopf point comes from `rotorjax.analysis.h
 
 3. Harmonic balance against shooting on one branch (the demo's supercritical design, K̄ = 5,
    Γ = 0.1, which folds just above Ω_th): `continue_cycles(method="harmonic_balance")` (H = 16,
-   Hill multipliers) and `continue_cycles(method="shooting")` (single shooting, monodromy by
-   autodiff, rtol 1e-10), both from the Hopf point with the same `max_points` (default 8: past the
-   fold). The first call of each is compile plus run; the compile-free time is the median of
-   later calls (5 for harmonic balance, which takes under a second and is noisy on shared cores;
-   1 for shooting), and the first call minus it is reported as compile. Reported: the ratio
-   shooting / harmonic balance, and the fold speed from each.
+   multipliers by the Magnus integral of the sampled Jacobian) and
+   `continue_cycles(method="shooting")` (single shooting, monodromy by autodiff, rtol 1e-10),
+   both from the Hopf point with the same `max_points` (default 8: past the fold). The first
+   call of each is compile plus run; the compile-free time is the median of later calls (5 for
+   harmonic balance, which takes under a second and is noisy on shared cores; 1 for shooting),
+   and the first call minus it is reported as compile. Reported: the ratio shooting / harmonic
+   balance, and the fold speed from each. Then, on the branch's last HB cycle, the Floquet
+   multipliers alone by Hill's method ((2H+1)n eigenproblem) and by the Magnus integral (n×n),
+   median of 10 calls each, and their largest difference.
 
     .venv/bin/python benchmarks/bench_periodic.py            # 16×64
     .venv/bin/python benchmarks/bench_periodic.py --quick    # 8×32, 12 cycles
@@ -159,6 +162,33 @@ def _first_and_median(fn, repeats=1):
     return first, float(np.median(times)), out
 
 
+def _floquet_per_cycle(system, orbit, repeats=10):
+    """Hill's and the Magnus multipliers of one HB cycle: median times [ms] and the difference."""
+    from rotorjax.analysis.periodic import _harmonic_balance as hbm
+
+    problem = _problem(system)
+    C = jnp.asarray(orbit.harmonics)
+    om = jnp.asarray(orbit.omega, C.dtype)
+    w_ref = jnp.asarray(2 * np.pi / orbit.period, C.dtype)
+    one = jnp.asarray(1.0, C.dtype)
+    n_time = orbit.stats["n_time"]
+    out = {}
+    for name, fn in (
+        ("hill", lambda: hbm._hill_multipliers(problem, C, one, om, w_ref, n_time)),
+        ("magnus", lambda: hbm._magnus_multipliers(problem, C, one, om, w_ref, n_time)[0]),
+    ):
+        mu = jax.block_until_ready(fn())
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            jax.block_until_ready(fn())
+            times.append(time.perf_counter() - t0)
+        out[f"{name}_ms"] = 1e3 * float(np.median(times))
+        out[name] = np.sort_complex(np.asarray(mu))
+    diff = float(np.max(np.abs(out.pop("hill") - out.pop("magnus"))))
+    return dict(out, hill_over_magnus=out["hill_ms"] / out["magnus_ms"], max_difference=diff)
+
+
 def hb_vs_shooting(grid, points, n_harmonics=16):
     """Section 3 of the module docstring."""
     system = jeffcott_from_groups(gamma=0.1, stiffness_bar=5.0, grid=grid)
@@ -185,6 +215,14 @@ def hb_vs_shooting(grid, points, n_harmonics=16):
     def fold(b):
         return None if b.omega_fold is None else b.omega_fold / w
 
+    floquet = _floquet_per_cycle(system, b_hb.orbits[-1])
+    print(
+        f"  multipliers of one cycle: Hill {floquet['hill_ms']:.1f} ms, Magnus "
+        f"{floquet['magnus_ms']:.1f} ms (ratio {floquet['hill_over_magnus']:.1f}); largest "
+        f"difference {floquet['max_difference']:.1e}",
+        flush=True,
+    )
+
     doc = dict(
         grid=grid,
         omega_th=w,
@@ -197,6 +235,7 @@ def hb_vs_shooting(grid, points, n_harmonics=16):
             run_s=t_sh, compile_s=f_sh - t_sh, cycles=len(b_sh), fold=fold(b_sh), **b_sh.stats
         ),
         ratio_shooting_over_hb=t_sh / t_hb,
+        floquet_one_cycle=floquet,
     )
     rows = [
         ("cycles HB / shooting", f"{len(b_hb)} / {len(b_sh)}"),
@@ -205,6 +244,10 @@ def hb_vs_shooting(grid, points, n_harmonics=16):
         ("ratio shooting / HB", f"{t_sh / t_hb:.1f}"),
         ("Ω_fold/Ω_th HB / shooting", f"{fold(b_hb)} / {fold(b_sh)}"),
         ("HB max truncation error", f"{b_hb.stats['max_truncation_error']:.2e}"),
+        (
+            "multipliers, one cycle: Hill / Magnus [ms]",
+            f"{floquet['hill_ms']:.1f} / {floquet['magnus_ms']:.1f}",
+        ),
     ]
     width = max(len(k) for k, _ in rows)
     for k, v in rows:

@@ -79,11 +79,11 @@ def lemon_super():
 
 def test_quintic_orbit_closed_form():
     """A circle is one harmonic: radius, period and the non-trivial multiplier are exact to the
-    Newton tolerance, by Hill's method and by the monodromy integration."""
+    Newton tolerance, by Hill's method, the Magnus integral and the monodromy integration."""
     mu = -0.02
     r = np.sqrt((1 - np.sqrt(1 + 4 * mu)) / 2)
     expected = np.exp(2 * r**2 * (1 - 2 * r**2) * 2 * np.pi / W)
-    for floquet in ("monodromy", "hill"):
+    for floquet in ("monodromy", "hill", "magnus"):
         o = harmonic_balance(FIELD, mu, _circle(1.1 * r), n_harmonics=4, floquet=floquet)
         assert o.converged and o.method == "harmonic_balance"
         assert abs(o.amplitude / r - 1) < 1e-9
@@ -108,7 +108,40 @@ def test_quintic_fold_by_harmonic_balance():
     assert abs(b.folds[0].amplitude - 1 / np.sqrt(2)) < 2e-3
     away = np.abs(r**2 - 0.5) > 0.02
     np.testing.assert_array_equal(b.stable[away], (r**2 > 0.5)[away])
-    assert b.stats["flow_evaluations"] == 0  # Hill's method: no integration
+    assert b.stats["flow_evaluations"] == 0  # the Magnus multipliers: no flow integration
+
+
+def test_magnus_monodromy_closed_form():
+    """A rotating linear system A(t) = R(ωt)·B·R(ωt)ᵀ has, in the co-rotating frame, the constant
+    matrix B − ωS (S the rotation generator), so over T = 2π/ω its monodromy is exp((B − ωS)T)
+    exactly. A(t) holds harmonics 0 and 2 only, so its 8 samples interpolate it exactly and what
+    remains is the Magnus error: fourth order (16× smaller per doubling of the steps) and below
+    1e-8 at the default steps."""
+    from rotorjax.analysis.periodic._harmonic_balance import (
+        interpolate_periodic,
+        magnus_monodromy,
+    )
+
+    w = 1.3
+    T = 2 * np.pi / w
+    B = np.array([[-0.4, 1.1], [-0.7, 0.2]])
+    S = np.array([[0.0, -1.0], [1.0, 0.0]])
+
+    def A(t):
+        c, s_ = np.cos(w * t), np.sin(w * t)
+        R = np.array([[c, -s_], [s_, c]])
+        return R @ B @ R.T
+
+    N = 8
+    J = jnp.asarray(np.stack([A(j * T / N) for j in range(N)]))
+    exact = jax.scipy.linalg.expm(jnp.asarray((B - w * S) * T))
+    taus = jnp.linspace(0.1, 6.0, 7)
+    np.testing.assert_allclose(
+        interpolate_periodic(J, taus), np.stack([A(t / w) for t in np.asarray(taus)]), atol=1e-13
+    )
+    err = [float(jnp.max(jnp.abs(magnus_monodromy(J, T, m) - exact))) for m in (32, 64, 128)]
+    assert 12 < err[0] / err[1] < 20 and 12 < err[1] / err[2] < 20, err
+    assert float(jnp.max(jnp.abs(magnus_monodromy(J, T) - exact))) < 1e-8
 
 
 # --------------------------------------------------------------------------------------------------
@@ -124,6 +157,7 @@ def test_against_shooting_lemon_bore(lemon_sub):
     sh = periodic_orbit(h.system, omega, h)
     hb = harmonic_balance(h.system, omega, sh, n_harmonics=24)
     hill = harmonic_balance(h.system, omega, hb, n_harmonics=24, floquet="hill")
+    magnus = harmonic_balance(h.system, omega, hb, n_harmonics=24, floquet="magnus")
     print(f"\ntruncation {hb.truncation_error:.2e}, T {sh.period:.9g} / {hb.period:.9g}")
     assert abs(hb.period / sh.period - 1) < 1e-6
     assert abs(hb.amplitude / sh.amplitude - 1) < 1e-6
@@ -132,11 +166,16 @@ def test_against_shooting_lemon_bore(lemon_sub):
         m = np.asarray(m)
         return np.sort_complex(m[np.abs(m) > 1e-3])
 
-    for o in (hb, hill):
+    for o in (hb, hill, magnus):
         a, b = big(sh.multipliers), big(o.multipliers)
         assert a.shape == b.shape
         np.testing.assert_allclose(np.abs(b), np.abs(a), rtol=1e-6)
-    assert hb.stable == sh.stable == hill.stable
+    assert hb.stable == sh.stable == hill.stable == magnus.stable
+    # Hill's matrix and the Magnus integral are made of the same 96 Jacobian samples, and both
+    # tend to the Floquet multipliers of their interpolant: they agree closer than either does
+    # with the flow
+    np.testing.assert_allclose(big(magnus.multipliers), big(hill.multipliers), rtol=1e-7)
+    assert np.all(np.isfinite(np.asarray(magnus.monodromy)))
 
 
 @pytest.mark.slow  # ~83 s on a 2-core host (the quick loop stays short)

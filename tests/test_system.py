@@ -306,9 +306,9 @@ def test_ttmm_system_reproduces_jeffcott():
 @pytest.mark.slow  # ~41 s on a 2-core host (the quick loop stays short)
 def test_structured_jacobian_equals_jacfwd(lemon_jeffcott):
     """`system.jacobian` (assembled from each bearing's 2×4 coefficients, four tangents per
-    Reynolds solve) equals `jax.jacfwd(system.f)` to round-off: on the lemon-bore Jeffcott rotor,
-    and on a TTMM rotor with two different bearings on flexible pedestals, at a state with
-    velocities (so the damping coefficients enter)."""
+    Reynolds solve) equals `jax.jacfwd(system.f)` to round-off, and `linearise`'s f equals `f`:
+    on the lemon-bore Jeffcott rotor, and on a TTMM rotor with two different bearings on flexible
+    pedestals, at a state with velocities (so the damping coefficients enter)."""
     seg = dict(outer_diameter=0.05, density=7800.0)
     rot = rj.rotor.Rotor(
         segments=[rj.rotor.ShaftSegment(length=0.4, **seg) for _ in range(3)],
@@ -329,6 +329,11 @@ def test_structured_jacobian_equals_jacfwd(lemon_jeffcott):
         got = system.jacobian(q, om)
         err = float(jnp.max(jnp.abs(got - ref)) / jnp.max(jnp.abs(ref)))
         assert err < 1e-13, (n, err)
+        # `linearise` gives f and J from the same film pass
+        f, J = system.linearise(q, om)
+        f_ref = system.f(q, om)
+        assert float(jnp.max(jnp.abs(f - f_ref)) / jnp.max(jnp.abs(f_ref))) < 1e-14
+        np.testing.assert_array_equal(np.asarray(J), np.asarray(got))
 
 
 def test_linear_stability_modes_and_campbell(lemon_jeffcott):

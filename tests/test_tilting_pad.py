@@ -306,6 +306,12 @@ def test_flexible_pivots():
     jac = sys_.jacobian(eq.q, 300.0)
     full = jax.jacfwd(lambda q: sys_.f(q, 300.0))(eq.q)
     np.testing.assert_allclose(jac, full, rtol=1e-10, atol=1e-10 * float(jnp.max(jnp.abs(full))))
+    # `linearise`: f (the pads' own rates after the rotor's rows) and J from one pass
+    q1 = eq.q + 1e-3 * jnp.max(jnp.abs(eq.q)) * jnp.sin(1.0 + jnp.arange(eq.q.shape[0]))
+    f, J = sys_.linearise(q1, 300.0)
+    f_ref = sys_.f(q1, 300.0)
+    np.testing.assert_allclose(f, f_ref, rtol=1e-12, atol=1e-12 * float(jnp.max(jnp.abs(f_ref))))
+    np.testing.assert_array_equal(np.asarray(J), np.asarray(sys_.jacobian(q1, 300.0)))
 
 
 @pytest.mark.slow  # ~52 s on a 2-core host (the quick loop stays short)
@@ -360,6 +366,12 @@ def test_pad_states_in_the_system(heavy_pads):
     jac = sys_.jacobian(eq.q, 300.0)
     full = jax.jacfwd(lambda q: sys_.f(q, 300.0))(eq.q)
     np.testing.assert_allclose(jac, full, rtol=1e-10, atol=1e-10 * float(jnp.max(jnp.abs(full))))
+    # `linearise`: f (the pads' own rates after the rotor's rows) and J from one pass
+    q1 = eq.q + 1e-3 * jnp.max(jnp.abs(eq.q)) * jnp.sin(1.0 + jnp.arange(eq.q.shape[0]))
+    f, J = sys_.linearise(q1, 300.0)
+    f_ref = sys_.f(q1, 300.0)
+    np.testing.assert_allclose(f, f_ref, rtol=1e-12, atol=1e-12 * float(jnp.max(jnp.abs(f_ref))))
+    np.testing.assert_array_equal(np.asarray(J), np.asarray(sys_.jacobian(q1, 300.0)))
 
 
 def _max_real(sys_, omega):

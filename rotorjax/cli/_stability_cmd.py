@@ -24,7 +24,7 @@ system f(q, Ω) = 0, J·v = iω·v), with the whirl frequency ω0 and the whirl 
 
 --campbell draws the Campbell diagram (frequencies and log decrements against speed, with the 1X
 line) over the range. --envelope (implies --hopf) continues the branch of limit cycles from the
-Hopf point (harmonic balance, Floquet multipliers by Hill's method:
+Hopf point (harmonic balance, Floquet multipliers by the Magnus integral of the Jacobian:
 rotorjax.analysis.continue_cycles): for a subcritical design the unstable cycle below Ω_th is
 the stability envelope (the largest disturbance that still decays) and its fold the speed Ω_fold
 below which no large cycle exists.

@@ -238,7 +238,15 @@ class AbstractSystem(eqx.Module):
         return list(range(len(self.bearings)))
 
     def jacobian(self, q, omega):
-        """J = ∂f/∂q at (q, Ω) of the autonomous system, exact (forward-mode autodiff).
+        """J = ∂f/∂q at (q, Ω) of the autonomous system, exact (forward-mode autodiff); see
+        `linearise`, whose second output it is."""
+        return self.linearise(q, omega)[1]
+
+    def linearise(self, q, omega):
+        """(f, J): q̇ = f(q, Ω) of the autonomous system and J = ∂f/∂q, exact (forward-mode
+        autodiff), from one pass through each distinct bearing's film. An analysis that needs both
+        (a Newton step on harmonic balance) takes them together; `f` and `jacobian` alone cost the
+        film force and the force with its four tangents.
 
         Only the bearings are nonlinear, and each film force depends on four numbers, its
         journal's (x, y, ẋ, ẏ) relative to the housing. So J is assembled as a rotordynamicist
@@ -253,21 +261,27 @@ class AbstractSystem(eqx.Module):
         rel = [jnp.stack(r) for r in self.journal_relative(q)]
         shared = self._shared_bearings()
         idx = self.index
-        # k -> (∂(F_k, ṡ_k)/∂(r_k, s_k), F_k): one Reynolds pass with 4 + (own states) tangents
+        # k -> (∂(F_k, ṡ_k)/∂(r_k, s_k), (F_k, ṡ_k)): one Reynolds pass with 4 + (own states)
+        # tangents
         lin = {}
         for k, b in enumerate(self.bearings):
             if shared[k] == k:
 
                 def fb(z, b=b):
                     fx, fy, rates = b.film_loads(z[0], z[1], z[2], z[3], omega, z[4:])
-                    force = jnp.stack([fx, fy])
-                    return jnp.concatenate([force, rates]), force
+                    out = jnp.concatenate([jnp.stack([fx, fy]), rates])
+                    return out, out
 
                 z0 = jnp.concatenate([rel[k], self._internal_states(q, k)])
                 lin[k] = jax.jacfwd(fb, has_aux=True)(z0)
         coeffs = [lin[j][0] for j in shared]
-        forces = [lin[j][1] for j in shared]
+        forces = [lin[j][1][:2] for j in shared]
         g = lambda z, F: self._rhs(z, omega, None, None, forces=[(Fk[0], Fk[1]) for Fk in F])
+        # q̇: the rotor's rows from the forces, then each distinct bearing's own rates (as `f`)
+        rates = [
+            lin[k][1][2:] for k, b in enumerate(self.bearings) if k in lin and b.n_internal_states
+        ]
+        f = jnp.concatenate([g(q, forces)] + rates)
         j_q = jax.jacfwd(g, argnums=0)(q, forces)
         j_f = jax.jacfwd(g, argnums=1)(q, forces)  # per bearing (n_rotor, 2)
         # ∂r_k/∂q: the journals' relative states are a fixed ±1 selection of q (no parameters), so it
@@ -289,7 +303,7 @@ class AbstractSystem(eqx.Module):
             j_q = j_q + j_f[k] @ (coeffs[k][:2] @ sel)
             if m and shared[k] == k:
                 own_rows.append(coeffs[k][2:] @ sel)
-        return jnp.concatenate([j_q] + own_rows) if own_rows else j_q
+        return f, (jnp.concatenate([j_q] + own_rows) if own_rows else j_q)
 
     def housing_states(self, q, t):
         """Per bearing: the housing (bearing centre) position and velocity (x, y, ẋ, ẏ) [m, m/s]:

@@ -5,7 +5,7 @@ and returns every orbit. For a sweep, `batched_verdict` runs the same continuati
 program per model structure: the two amplitude-pinned first cycles from the Hopf point's normal
 form, then pseudo-arclength steps in one `jax.lax.while_loop` (until every point has stopped, at
 most a fixed budget of steps), each a harmonic-balance Newton solve (`hb_arclength`) with the
-same step control (`STEP_CONTROL`), Hill's multipliers and the truncation error at every point,
+same step control (`STEP_CONTROL`), the Magnus multipliers and the truncation error at every point,
 and the same stops (the wall, the speed range, the return to
 an equilibrium, the smallest step, `max_points` cycles). A point whose continuation stops or
 fails keeps its own record; its steps after that are masked, so it never poisons the batch.
@@ -30,7 +30,7 @@ from ._harmonic_balance import (
     DEFAULT_HARMONICS,
     DEFAULT_NEWTON_TOL,
     N_DENSE,
-    _hill_multipliers,
+    _magnus_multipliers,
     _unpack,
     analyse,
     hb_config,
@@ -69,7 +69,7 @@ def _measure(problem, C, w, omega, whirl_ref, cfg):
     amp = semi_amplitude(jax.vmap(problem.amplitude_signal)(qs))
     rub = jnp.max(jax.vmap(problem.rub)(qs))
     size = jnp.max(jnp.ptp(us, axis=0))
-    mu = _hill_multipliers(problem, C, w, omega, whirl_ref, cfg.n_time)
+    mu, _ = _magnus_multipliers(problem, C, w, omega, whirl_ref, cfg.n_time)
     trivial = jnp.argmin(jnp.abs(mu - 1.0))
     mag = jnp.where(jnp.arange(mu.shape[0]) == trivial, -1.0, jnp.abs(mu))
     k = jnp.argmax(mag)

@@ -68,7 +68,8 @@ def continue_cycles(
     **Method.** `method="harmonic_balance"` (default): every cycle is a harmonic-balance solution
     (`rotorjax.analysis.harmonic_balance`, `n_harmonics` H (default 12), `n_time` AFT points
     (default 4H)), the corrector is Newton on the Fourier coefficients, frequency and Ω, and the
-    Floquet multipliers come from Hill's method (no integration); the largest truncation error
+    Floquet multipliers come from the Magnus integral of the sampled state Jacobian
+    (`harmonic_balance(floquet="magnus")`: no flow integration); the largest truncation error
     along the branch is in `stats["max_truncation_error"]`, with a warning above
     `truncation_tol` (default 1e-5). `method="shooting"`: every cycle is a shooting solution
     (`periodic_orbit`; `n_segments`, `solver`, `rtol`, `atol`, `max_steps`, `n_save` apply) with
@@ -356,7 +357,7 @@ def _continue_hb(system, problem, guess1, guess2, om1, om2, lo, hi, omega_th, ho
         n_time=opts["n_time"],
         measure=opts["measure"],
         max_newton=max(int(opts["max_newton"]), 1),
-        floquet="hill",
+        floquet="magnus",
         truncation_tol=np.inf,
     )
     hb = hb_config(H, opts["n_time"], DEFAULT_NEWTON_TOL, kw["max_newton"])

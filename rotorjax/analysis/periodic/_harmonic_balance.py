@@ -1,5 +1,5 @@
-"""Periodic orbits by harmonic balance (HB), with Floquet multipliers by Hill's method or by the
-monodromy through one variational integration.
+"""Periodic orbits by harmonic balance (HB), with Floquet multipliers by the monodromy through
+one variational integration, by the Magnus integral of the sampled Jacobian, or by Hill's method.
 
 **Unknowns.** A self-excited whirl has an unknown frequency ω, so the orbit is written in the
 phase τ = ωt ∈ [0, 2π) as a truncated Fourier series of the scaled state u = q/s (positions in c_b,
@@ -37,8 +37,14 @@ differentiation of the solve reaches them.
   coefficients, A = ω·D − ∂F/∂c, has the eigenvalues λ + ikω (k = −H … H) of each Floquet
   exponent λ. The n exponents are taken as the eigenvalues whose eigenvectors carry the most weight
   in the low harmonics (the symmetric-eigenvector sorting of Lazarus & Thomas 2010, which is robust
-  where sorting by |Im λ| fails near ω/2); the multipliers are exp(λT). No integration is needed,
-  which is why continuation uses it. The test suite checks it against the monodromy.
+  where sorting by |Im λ| fails near ω/2); the multipliers are exp(λT). The test suite checks it
+  against the monodromy.
+- `floquet="magnus"`: the monodromy of the variational equation δu' = A(t)·δu, with A = ∂f/∂u at
+  the N AFT times (the samples Hill's matrix is made of) interpolated trigonometrically, by the
+  fourth-order Magnus method (`magnus_monodromy`). It needs no flow of the nonlinear system and
+  its eigenproblem is n×n, where Hill's is (2H+1)n × (2H+1)n (at H = 16 on the Jeffcott rotor,
+  8 against 264); both converge to the Floquet multipliers of the same sampled A(t), so they
+  agree to the Magnus error (tested). Continuation uses it.
 
 **Truncation check.** The converged coefficients, padded with zeros to 2H harmonics, are put into
 the 2H-harmonic residual; its largest entry (relative to the largest coefficient) estimates the
@@ -54,6 +60,7 @@ from collections.abc import Callable
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import jax.scipy.linalg
 import numpy as np
 import optimistix as optx
 
@@ -74,7 +81,7 @@ DEFAULT_HARMONICS = 12
 DEFAULT_NEWTON_TOL = 1e-10
 DEFAULT_TRUNCATION_TOL = 1e-5
 N_DENSE = 512  # samples of the returned orbit (the trig polynomial, so exact at each sample)
-FLOQUET_METHODS = ("hill", "monodromy")
+FLOQUET_METHODS = ("hill", "magnus", "monodromy")
 
 
 class HBConfig(eqx.Module):
@@ -164,9 +171,8 @@ def _aft_jvp(primals, tangents, *, n_time):
     H = (C.shape[0] - 1) // 2
     U = synthesise(C, n_time)
 
-    # the state Jacobian at every time point, once: it does not depend on the tangent
-    Fu = jax.vmap(lambda u: problem.rhs(u, omega))(U)
-    J = jax.vmap(lambda u: problem.jacobian(u, omega))(U)
+    # f and the state Jacobian at every time point, once: they do not depend on the tangent
+    Fu, J = jax.vmap(lambda u: problem.linearise(u, omega))(U)
     out = analyse(Fu, H)
     dF = jnp.zeros_like(Fu)
     if dC is not None:
@@ -277,6 +283,75 @@ def hill_exponents(A, H: int, n: int, whirl):
     duplicate = jnp.any(fam & earlier, axis=1)
     idx = jnp.argsort(score_s + 1e6 * duplicate)[:n]
     return lam_s[idx]
+
+
+# ------------------------------------------------------------------------------------------------
+# Floquet multipliers by the Magnus integral of the sampled Jacobian
+
+# Magnus steps over a period: 4 per AFT time point, at least 256. The fourth-order error falls
+# 16-fold per doubling; at these counts it is below the error of sampling the Jacobian at the N
+# AFT times, which both this method and Hill's share (test_harmonic_balance: the closed-form
+# rotating system, and the multipliers against Hill's and the diffrax monodromy).
+MAGNUS_STEPS_PER_SAMPLE = 4
+MAGNUS_MIN_STEPS = 256
+_GAUSS = (0.5 - np.sqrt(3.0) / 6.0, 0.5 + np.sqrt(3.0) / 6.0)
+
+
+def interpolate_periodic(samples, taus):
+    """The trigonometric interpolant of `samples` (N, ...) at τ_j = 2πj/N, evaluated at `taus`
+    (M,): the unique trig polynomial of degree N/2 (its Nyquist term a cosine, so the interpolant
+    is real) through the samples, spectrally accurate for a smooth periodic function."""
+    N = samples.shape[0]
+    X = jnp.fft.fft(samples, axis=0) / N
+    k = np.fft.fftfreq(N, 1.0 / N)
+    E = jnp.exp(1j * taus[:, None] * k[None, :])
+    if N % 2 == 0:
+        E = E.at[:, N // 2].set(jnp.cos(0.5 * N * taus))
+    return jnp.real(jnp.tensordot(E, X, axes=1))
+
+
+def magnus_monodromy(J, period, steps: int | None = None):
+    """The monodromy Φ(T) of δu' = A(t)·δu over one period, from A = ∂f/∂u sampled at the N AFT
+    times t_j = jT/N (`J`, shape (N, n, n), in 1/s).
+
+    A(t) is the trigonometric interpolant of the samples (`interpolate_periodic`), the same N
+    samples that Hill's matrix is built from. The integral is the fourth-order Magnus method with
+    two Gauss points per step (Iserles & Nørsett; Blanes, Casas & Ros): over a step h,
+    Ω = h/2·(A₁ + A₂) + √3/12·h²·[A₂, A₁] and Φ ← exp(Ω)·Φ. A matrix exponential per step makes it
+    exact for a constant A and stable for the stiff, fast-decaying film modes whatever the step.
+    The M exponentials (`steps`; default max(4N, 256)) are independent (one batch); their ordered
+    product is a tree of matrix products."""
+    N, n = J.shape[0], J.shape[1]
+    M = max(MAGNUS_STEPS_PER_SAMPLE * N, MAGNUS_MIN_STEPS) if steps is None else int(steps)
+    h = 2 * jnp.pi / M
+    starts = jnp.arange(M) * h
+    taus = jnp.concatenate([starts + _GAUSS[0] * h, starts + _GAUSS[1] * h])
+    A = interpolate_periodic(J, taus)
+    A1, A2 = A[:M], A[M:]
+    dt = period / M
+    Om = 0.5 * dt * (A1 + A2) + (np.sqrt(3.0) / 12.0) * dt**2 * (A2 @ A1 - A1 @ A2)
+    P = jax.scipy.linalg.expm(Om)
+    # the ordered product Φ_M ⋯ Φ_1, pairwise (padded with identities to a power of two)
+    size = 1 << (M - 1).bit_length()
+    if size > M:
+        P = jnp.concatenate([P, jnp.broadcast_to(jnp.eye(n, dtype=P.dtype), (size - M, n, n))])
+    while P.shape[0] > 1:
+        P = P[1::2] @ P[0::2]
+    return P[0]
+
+
+def sampled_jacobian(problem, C, omega, n_time):
+    """∂f/∂u (scaled units, 1/s) at the N AFT times of the orbit with coefficients C."""
+    U = synthesise(C, n_time)
+    return jax.vmap(lambda u: problem.jacobian(u, omega))(U)
+
+
+@_programs.jit
+def _magnus_multipliers(problem, C, w, omega, omega_ref, n_time):
+    """(multipliers, monodromy in scaled units) by `magnus_monodromy`."""
+    T = 2 * jnp.pi / (w * omega_ref)
+    Phi = magnus_monodromy(sampled_jacobian(problem, C, omega, n_time), T)
+    return jnp.linalg.eigvals(Phi), Phi
 
 
 # ------------------------------------------------------------------------------------------------
@@ -425,6 +500,12 @@ def orbit_from_coefficients(
             M_si = jnp.asarray(s[:, None] * M / s[None, :])
             mult = jnp.asarray(np.linalg.eigvals(M))
             stats = dict(stats, flow_evaluations=stats.get("flow_evaluations", 0) + 1)
+        elif floquet == "magnus":
+            mult, M = _magnus_multipliers(
+                problem, C, jnp.asarray(w), om, jnp.asarray(omega_ref), hb.n_time
+            )
+            s = problem.scale
+            M_si = s[:, None] * M / s[None, :]
         else:
             mult = _hill_multipliers(
                 problem, C, jnp.asarray(w), om, jnp.asarray(omega_ref), hb.n_time
@@ -478,7 +559,8 @@ def harmonic_balance(
       period; at least 2·n_harmonics + 1 samples).
     - `n_harmonics`: H; `n_time`: the AFT time points N (default 4H, at least 2H + 1).
     - `floquet`: "monodromy" (one variational diffrax integration over the period, flow rtol
-      `rtol`) or "hill" (Hill's method, no integration).
+      `rtol`), "magnus" (the Magnus integral of the state Jacobian at the AFT times, no flow
+      integration) or "hill" (Hill's method, no integration).
     - `newton_tol`, `max_newton`: Newton's tolerance (on the coefficients, scaled units) and budget.
     - `truncation_tol`: the relative truncation error above which a warning is issued.
     - `measure(q) -> scalar`: the signal whose semi-amplitude is `amplitude` (default: journal 0's

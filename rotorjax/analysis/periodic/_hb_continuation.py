@@ -3,8 +3,10 @@
 The unknowns Z = (c, w, p) are the scaled Fourier coefficients, w = ω/ω_ref and
 Ω = Ω_ref + p·Ω_scale. A secant predictor is corrected by `optimistix.Newton` on the balance
 (`rotorjax.analysis._harmonic_balance`), the integral phase condition against the previous orbit
-and the pseudo-arclength condition ⟨Z − Z_pred, t⟩ = 0. Floquet multipliers come from Hill's
-method at every point (no integration). Events (folds, period doubling, Neimark–Sacker, branch
+and the pseudo-arclength condition ⟨Z − Z_pred, t⟩ = 0. Floquet multipliers come from the
+Magnus integral of the state Jacobian sampled at the AFT times (`floquet="magnus"` of
+`harmonic_balance`) at every point: no flow integration, and an n×n eigenproblem where Hill's
+method needs a (2H+1)n one. Events (folds, period doubling, Neimark–Sacker, branch
 points) are those of the shooting continuation, from the same `CycleBranch` assembly.
 """
 
@@ -111,7 +113,7 @@ def continue_cycles_hb(
         raise ValueError(f"omega_scale = {omega_scale!r} is invalid: must be > 0")
     ref = _reference(omega_ref, whirl_ref, omega_scale)
 
-    def finish(z, ok, res, steps, floquet="hill"):
+    def finish(z, ok, res, steps, floquet="magnus"):
         C, w = _unpack(jnp.asarray(z), H, n)
         om = omega_ref + float(z[-1]) * omega_scale
         return orbit_from_coefficients(
@@ -236,7 +238,7 @@ def pinned_start(problem, guess, omega, hb: HBConfig):
     C, w = _unpack(jnp.asarray(z), hb.n_harmonics, problem.n)
     om = float(omega) + float(z[-1]) * scale
     o = orbit_from_coefficients(
-        problem, om, C, float(w), float(w0), ok, res, steps, hb, "hill", None, {}
+        problem, om, C, float(w), float(w0), ok, res, steps, hb, "magnus", None, {}
     )
     if not o.converged:
         raise PeriodicOrbitError(

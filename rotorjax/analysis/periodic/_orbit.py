@@ -122,6 +122,16 @@ class _Problem(eqx.Module):
         J = self.system.jacobian(q_safe, omega) * self.scale[None, :] / self.scale[:, None]
         return jnp.where(bad, jnp.nan, J)
 
+    def linearise(self, u, omega):
+        """(`rhs`, `jacobian`) at u, from one pass through the films for a system (its
+        `linearise`)."""
+        if self.system is None:
+            return self.rhs(u, omega), self.jacobian(u, omega)
+        bad, q_safe = self._outside(u * self.scale)
+        dq, J = self.system.linearise(q_safe, omega)
+        J = J * self.scale[None, :] / self.scale[:, None]
+        return jnp.where(bad, jnp.nan, dq / self.scale), jnp.where(bad, jnp.nan, J)
+
     def rub(self, q):
         """Largest film-based eccentricity ratio (0 for a generic field)."""
         if self.system is None:
