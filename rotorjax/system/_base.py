@@ -261,8 +261,7 @@ class AbstractSystem(eqx.Module):
         rel = [jnp.stack(r) for r in self.journal_relative(q)]
         shared = self._shared_bearings()
         idx = self.index
-        # k -> (∂(F_k, ṡ_k)/∂(r_k, s_k), (F_k, ṡ_k)): one Reynolds pass with 4 + (own states)
-        # tangents
+        # k -> (∂(F_k, ṡ_k)/∂(r_k, s_k), (F_k, ṡ_k)): one Reynolds pass, 4 + (own states) tangents
         lin = {}
         for k, b in enumerate(self.bearings):
             if shared[k] == k:

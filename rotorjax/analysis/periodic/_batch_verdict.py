@@ -5,9 +5,9 @@ and returns every orbit. For a sweep, `batched_verdict` runs the same continuati
 program per model structure: the two amplitude-pinned first cycles from the Hopf point's normal
 form, then pseudo-arclength steps in one `jax.lax.while_loop` (until every point has stopped, at
 most a fixed budget of steps), each a harmonic-balance Newton solve (`hb_arclength`) with the
-same step control (`STEP_CONTROL`), the Magnus multipliers and the truncation error at every point,
-and the same stops (the wall, the speed range, the return to
-an equilibrium, the smallest step, `max_points` cycles). A point whose continuation stops or
+same step control (`STEP_CONTROL`), the Magnus multipliers and the truncation error at every
+point, and the same stops (the wall, the speed range, the return to an equilibrium, the smallest
+step, `max_points` cycles). A point whose continuation stops or
 fails keeps its own record; its steps after that are masked, so it never poisons the batch.
 
 The verdict is then read off each point's recorded cycles on the host by the same rules as
