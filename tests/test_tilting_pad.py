@@ -303,15 +303,7 @@ def test_flexible_pivots():
     np.testing.assert_array_equal(sys_.index.pad(0, 1), [12, 13, 14, 15])
     assert sys_.index.name(14) == "bearing 0 pad 1 pivot"
     eq = equilibrium(sys_, 300.0)
-    jac = sys_.jacobian(eq.q, 300.0)
-    full = jax.jacfwd(lambda q: sys_.f(q, 300.0))(eq.q)
-    np.testing.assert_allclose(jac, full, rtol=1e-10, atol=1e-10 * float(jnp.max(jnp.abs(full))))
-    # `linearise`: f (the pads' own rates after the rotor's rows) and J from one pass
-    q1 = eq.q + 1e-3 * jnp.max(jnp.abs(eq.q)) * jnp.sin(1.0 + jnp.arange(eq.q.shape[0]))
-    f, J = sys_.linearise(q1, 300.0)
-    f_ref = sys_.f(q1, 300.0)
-    np.testing.assert_allclose(f, f_ref, rtol=1e-12, atol=1e-12 * float(jnp.max(jnp.abs(f_ref))))
-    np.testing.assert_array_equal(np.asarray(J), np.asarray(sys_.jacobian(q1, 300.0)))
+    _assert_structured_derivatives(sys_, eq.q, 300.0)
 
 
 @pytest.mark.slow  # ~52 s on a 2-core host (the quick loop stays short)
@@ -363,15 +355,20 @@ def test_pad_states_in_the_system(heavy_pads):
     r = static_solution(sys_.bearing, 0.5 * float(sys_.rotor_mass()) * sys_.g, 300.0)
     np.testing.assert_allclose(eq.q[idx.bearing_states(0)], r.pad_states.reshape(-1), atol=1e-12)
     # the assembled Jacobian (4 + 8 tangents through the film) is jacfwd of f
-    jac = sys_.jacobian(eq.q, 300.0)
-    full = jax.jacfwd(lambda q: sys_.f(q, 300.0))(eq.q)
+    _assert_structured_derivatives(sys_, eq.q, 300.0)
+
+
+def _assert_structured_derivatives(sys_, q, omega):
+    """The assembled Jacobian is `jax.jacfwd` of f at q; `linearise` gives f (the pads' own rates
+    after the rotor's rows) and that Jacobian from one pass, at a state off q too."""
+    jac = sys_.jacobian(q, omega)
+    full = jax.jacfwd(lambda z: sys_.f(z, omega))(q)
     np.testing.assert_allclose(jac, full, rtol=1e-10, atol=1e-10 * float(jnp.max(jnp.abs(full))))
-    # `linearise`: f (the pads' own rates after the rotor's rows) and J from one pass
-    q1 = eq.q + 1e-3 * jnp.max(jnp.abs(eq.q)) * jnp.sin(1.0 + jnp.arange(eq.q.shape[0]))
-    f, J = sys_.linearise(q1, 300.0)
-    f_ref = sys_.f(q1, 300.0)
+    q1 = q + 1e-3 * jnp.max(jnp.abs(q)) * jnp.sin(1.0 + jnp.arange(q.shape[0]))
+    f, J = sys_.linearise(q1, omega)
+    f_ref = sys_.f(q1, omega)
     np.testing.assert_allclose(f, f_ref, rtol=1e-12, atol=1e-12 * float(jnp.max(jnp.abs(f_ref))))
-    np.testing.assert_array_equal(np.asarray(J), np.asarray(sys_.jacobian(q1, 300.0)))
+    np.testing.assert_array_equal(np.asarray(J), np.asarray(sys_.jacobian(q1, omega)))
 
 
 def _max_real(sys_, omega):

@@ -495,21 +495,19 @@ def orbit_from_coefficients(
         if floquet == "monodromy":
             u0 = qs[:1] / problem.scale  # the orbit at τ = 0 (scaled)
             M, *_ = _analyse(problem, u0, jnp.asarray(T), om, flow_cfg, 2)
-            M = np.asarray(M)
-            s = np.asarray(problem.scale)
-            M_si = jnp.asarray(s[:, None] * M / s[None, :])
-            mult = jnp.asarray(np.linalg.eigvals(M))
+            mult = jnp.asarray(np.linalg.eigvals(np.asarray(M)))
             stats = dict(stats, flow_evaluations=stats.get("flow_evaluations", 0) + 1)
         elif floquet == "magnus":
             mult, M = _magnus_multipliers(
                 problem, C, jnp.asarray(w), om, jnp.asarray(omega_ref), hb.n_time
             )
-            s = problem.scale
-            M_si = s[:, None] * M / s[None, :]
         else:
             mult = _hill_multipliers(
                 problem, C, jnp.asarray(w), om, jnp.asarray(omega_ref), hb.n_time
             )
+        if floquet in ("monodromy", "magnus"):  # the monodromy (scaled) in SI units
+            s = np.asarray(problem.scale)
+            M_si = jnp.asarray(s[:, None] * np.asarray(M) / s[None, :])
     status = orbit_status(ok, res, finite, size, max_rub)
     return PeriodicOrbit(
         omega=float(omega),

@@ -118,13 +118,11 @@ class _Problem(eqx.Module):
         from `jax.jacfwd`."""
         if self.system is None:
             return jax.jacfwd(lambda v: self.rhs(v, omega))(u)
-        bad, q_safe = self._outside(u * self.scale)
-        J = self.system.jacobian(q_safe, omega) * self.scale[None, :] / self.scale[:, None]
-        return jnp.where(bad, jnp.nan, J)
+        return self.linearise(u, omega)[1]
 
     def linearise(self, u, omega):
         """(`rhs`, `jacobian`) at u, from one pass through the films for a system (its
-        `linearise`)."""
+        `linearise`; compiled, an unused `rhs` is dropped)."""
         if self.system is None:
             return self.rhs(u, omega), self.jacobian(u, omega)
         bad, q_safe = self._outside(u * self.scale)
