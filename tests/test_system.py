@@ -334,6 +334,13 @@ def test_structured_jacobian_equals_jacfwd(lemon_jeffcott):
         f_ref = system.f(q, om)
         assert float(jnp.max(jnp.abs(f - f_ref)) / jnp.max(jnp.abs(f_ref))) < 1e-14
         np.testing.assert_array_equal(np.asarray(J), np.asarray(got))
+        # with `speed=True`, ∂f/∂Ω from the same pass: the derivative of f in the speed
+        f2, J2, f_w = system.linearise(q, om, speed=True)
+        w_ref = jax.jvp(lambda w, system=system, q=q: system.f(q, w), (om,), (1.0,))[1]
+        err = float(jnp.max(jnp.abs(f_w - w_ref)) / jnp.max(jnp.abs(w_ref)))
+        assert err < 1e-13, (n, err)
+        np.testing.assert_array_equal(np.asarray(f2), np.asarray(f))
+        np.testing.assert_array_equal(np.asarray(J2), np.asarray(J))
 
 
 def test_linear_stability_modes_and_campbell(lemon_jeffcott):

@@ -369,6 +369,10 @@ def _assert_structured_derivatives(sys_, q, omega):
     f_ref = sys_.f(q1, omega)
     np.testing.assert_allclose(f, f_ref, rtol=1e-12, atol=1e-12 * float(jnp.max(jnp.abs(f_ref))))
     np.testing.assert_array_equal(np.asarray(J), np.asarray(sys_.jacobian(q1, omega)))
+    # ∂f/∂Ω as the same pass's fifth tangent (the pads' own rates included)
+    f_w = sys_.linearise(q1, omega, speed=True)[2]
+    w_ref = jax.jvp(lambda w: sys_.f(q1, w), (jnp.asarray(omega, q1.dtype),), (1.0,))[1]
+    np.testing.assert_allclose(f_w, w_ref, rtol=1e-10, atol=1e-10 * float(jnp.max(jnp.abs(w_ref))))
 
 
 def _max_real(sys_, omega):

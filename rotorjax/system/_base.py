@@ -242,11 +242,13 @@ class AbstractSystem(eqx.Module):
         `linearise`, whose second output it is."""
         return self.linearise(q, omega)[1]
 
-    def linearise(self, q, omega):
+    def linearise(self, q, omega, *, speed=False):
         """(f, J): q̇ = f(q, Ω) of the autonomous system and J = ∂f/∂q, exact (forward-mode
         autodiff), from one pass through each distinct bearing's film. An analysis that needs both
         (a Newton step on harmonic balance) takes them together; `f` and `jacobian` alone cost the
-        film force and the force with its four tangents.
+        film force and the force with its four tangents. With `speed=True`, (f, J, ∂f/∂Ω): the
+        speed is a fifth tangent of the same pass (the arclength corrector of a cycle branch needs
+        it at every Newton step; a separate `jax.jvp` in Ω would solve every film again).
 
         Only the bearings are nonlinear, and each film force depends on four numbers, its
         journal's (x, y, ẋ, ẏ) relative to the housing. So J is assembled as a rotordynamicist
@@ -261,28 +263,34 @@ class AbstractSystem(eqx.Module):
         rel = [jnp.stack(r) for r in self.journal_relative(q)]
         shared = self._shared_bearings()
         idx = self.index
-        # k -> (∂(F_k, ṡ_k)/∂(r_k, s_k), (F_k, ṡ_k)): one Reynolds pass, 4 + (own states) tangents
+        # k -> (∂(F_k, ṡ_k)/∂(r_k, s_k[, Ω]), (F_k, ṡ_k)): one Reynolds pass, 4 + (own states)
+        # [+ 1] tangents
         lin = {}
         for k, b in enumerate(self.bearings):
             if shared[k] == k:
+                m = b.n_internal_states
 
-                def fb(z, b=b):
-                    fx, fy, rates = b.film_loads(z[0], z[1], z[2], z[3], omega, z[4:])
+                def fb(z, b=b, m=m):
+                    w = z[4 + m] if speed else omega
+                    fx, fy, rates = b.film_loads(z[0], z[1], z[2], z[3], w, z[4 : 4 + m])
                     out = jnp.concatenate([jnp.stack([fx, fy]), rates])
                     return out, out
 
-                z0 = jnp.concatenate([rel[k], self._internal_states(q, k)])
+                z0 = jnp.concatenate(
+                    [rel[k], self._internal_states(q, k)] + ([omega[None]] if speed else [])
+                )
                 lin[k] = jax.jacfwd(fb, has_aux=True)(z0)
         coeffs = [lin[j][0] for j in shared]
         forces = [lin[j][1][:2] for j in shared]
-        g = lambda z, F: self._rhs(z, omega, None, None, forces=[(Fk[0], Fk[1]) for Fk in F])
+        g = lambda z, F, w: self._rhs(z, w, None, None, forces=[(Fk[0], Fk[1]) for Fk in F])
         # q̇: the rotor's rows from the forces, then each distinct bearing's own rates (as `f`)
         rates = [
             lin[k][1][2:] for k, b in enumerate(self.bearings) if k in lin and b.n_internal_states
         ]
-        f = jnp.concatenate([g(q, forces)] + rates)
-        j_q = jax.jacfwd(g, argnums=0)(q, forces)
-        j_f = jax.jacfwd(g, argnums=1)(q, forces)  # per bearing (n_rotor, 2)
+        f = jnp.concatenate([g(q, forces, omega)] + rates)
+        j_q = jax.jacfwd(g, argnums=0)(q, forces, omega)
+        j_f = jax.jacfwd(g, argnums=1)(q, forces, omega)  # per bearing (n_rotor, 2)
+        f_w = jax.jacfwd(g, argnums=2)(q, forces, omega) if speed else None
         # ∂r_k/∂q: the journals' relative states are a fixed ±1 selection of q (no parameters), so it
         # is evaluated at trace time, a constant of the compiled program; XLA otherwise rebuilds it
         # at every call. Traced values, if a subclass used any, still
@@ -290,7 +298,7 @@ class AbstractSystem(eqx.Module):
         rel_of = lambda z: jnp.stack([jnp.stack(r) for r in self.journal_relative(z)])
         with jax.ensure_compile_time_eval():
             dr = jax.jacfwd(rel_of)(np.zeros(q.shape, q.dtype))
-        own_rows = []
+        own_rows, own_w = [], []
         for k in range(len(self.bearings)):
             # ∂(r_k, s_k)/∂q: the journal's relative state, then the bearing's own states
             sel = dr[k]
@@ -299,10 +307,18 @@ class AbstractSystem(eqx.Module):
                 pick = np.zeros((m, idx.n), q.dtype)
                 pick[np.arange(m), idx.bearing_states(k)] = 1.0
                 sel = jnp.concatenate([sel, pick])
-            j_q = j_q + j_f[k] @ (coeffs[k][:2] @ sel)
+            K = coeffs[k][:, : 4 + m]
+            j_q = j_q + j_f[k] @ (K[:2] @ sel)
+            if speed:
+                f_w = f_w + j_f[k] @ coeffs[k][:2, 4 + m]
             if m and shared[k] == k:
-                own_rows.append(coeffs[k][2:] @ sel)
-        return f, (jnp.concatenate([j_q] + own_rows) if own_rows else j_q)
+                own_rows.append(K[2:] @ sel)
+                if speed:
+                    own_w.append(coeffs[k][2:, 4 + m])
+        J = jnp.concatenate([j_q] + own_rows) if own_rows else j_q
+        if not speed:
+            return f, J
+        return f, J, jnp.concatenate([f_w] + own_w) if own_w else f_w
 
     def housing_states(self, q, t):
         """Per bearing: the housing (bearing centre) position and velocity (x, y, ẋ, ẏ) [m, m/s]:

@@ -72,8 +72,8 @@ from ._orbit import (
     PeriodicOrbitError,
     VectorField,
     _problem,
-    _semi_amplitude,
     orbit_status,
+    semi_amplitude,
 )
 from ._shooting import _analyse, _config
 
@@ -171,19 +171,18 @@ def _aft_jvp(primals, tangents, *, n_time):
     H = (C.shape[0] - 1) // 2
     U = synthesise(C, n_time)
 
-    # f and the state Jacobian at every time point, once: they do not depend on the tangent
-    Fu, J = jax.vmap(lambda u: problem.linearise(u, omega))(U)
+    # f, the state Jacobian and (when the speed varies) ∂f/∂Ω at every time point, from one pass
+    # through the films: they depend on the primals only, so under `jacfwd` (a tangent batch)
+    # they are computed once and applied to every tangent
+    speed = domega is not None
+    lin = jax.vmap(lambda u: problem.linearise(u, omega, speed=speed))(U)
+    Fu, J = lin[0], lin[1]
     out = analyse(Fu, H)
     dF = jnp.zeros_like(Fu)
     if dC is not None:
         dF = dF + jnp.einsum("jab,jb->ja", J, synthesise(dC, n_time))
-    if domega is not None:
-        # ∂f/∂Ω at every time point from one unit tangent: it depends on the primals only, so
-        # under `jacfwd` (a tangent batch) it is computed once and scaled by each tangent
-        dFdw = jax.jvp(
-            lambda w: jax.vmap(lambda u: problem.rhs(u, w))(U), (omega,), (jnp.ones_like(omega),)
-        )[1]
-        dF = dF + dFdw * domega
+    if speed:
+        dF = dF + lin[2] * domega
     if jax.tree_util.tree_leaves(dproblem):
         # the parameters' tangents (e.g. implicit differentiation with respect to the design)
         def g(p):
@@ -431,13 +430,15 @@ def _resample(ts, qs, T, t):
 
 
 def _dense(problem, C, T):
-    """The orbit at N_DENSE times over one period (SI), with the amplitude signal and ε_rub."""
+    """The orbit at N_DENSE times over one period (SI), with its amplitude, largest ε_rub and
+    largest peak-to-peak excursion of a scaled state (the collapse test), in one program."""
     us = synthesise(C, N_DENSE)
     qs = us * problem.scale
     ts = jnp.arange(N_DENSE) * (T / N_DENSE)
-    signal = jax.vmap(problem.amplitude_signal)(qs)
-    rub = jax.vmap(problem.rub)(qs)
-    return ts, qs, signal, rub
+    amp = semi_amplitude(jax.vmap(problem.amplitude_signal)(qs))
+    rub = jnp.max(jax.vmap(problem.rub)(qs))
+    size = jnp.max(jnp.max(us, axis=0) - jnp.min(us, axis=0))
+    return ts, qs, amp, rub, size
 
 
 _dense_jit = eqx.filter_jit(_dense)
@@ -475,10 +476,8 @@ def orbit_from_coefficients(
     finite = bool(np.all(np.isfinite(np.asarray(C)))) and np.isfinite(freq) and freq > 0
     T = 2 * np.pi / freq if finite else float("nan")
     if finite:
-        ts, qs, signal, rub = _dense_jit(problem, C, jnp.asarray(T))
-        amp = _semi_amplitude(signal)
-        max_rub = float(np.max(np.asarray(rub)))
-        size = float(np.max(np.ptp(np.asarray(qs) / np.asarray(problem.scale), axis=0)))
+        ts, qs, amp, max_rub, size = _dense_jit(problem, C, jnp.asarray(T))
+        amp, max_rub, size = float(amp), float(max_rub), float(size)
     else:
         ts = jnp.full((N_DENSE,), jnp.nan)
         qs = jnp.full((N_DENSE, n), jnp.nan)

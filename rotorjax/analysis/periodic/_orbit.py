@@ -120,15 +120,20 @@ class _Problem(eqx.Module):
             return jax.jacfwd(lambda v: self.rhs(v, omega))(u)
         return self.linearise(u, omega)[1]
 
-    def linearise(self, u, omega):
+    def linearise(self, u, omega, *, speed=False):
         """(`rhs`, `jacobian`) at u, from one pass through the films for a system (its
-        `linearise`; compiled, an unused `rhs` is dropped)."""
+        `linearise`; compiled, an unused `rhs` is dropped). With `speed=True`, ∂rhs/∂Ω too, as
+        the same pass's fifth tangent."""
         if self.system is None:
-            return self.rhs(u, omega), self.jacobian(u, omega)
+            out = (self.rhs(u, omega), jax.jacfwd(lambda v: self.rhs(v, omega))(u))
+            if speed:
+                out += (jax.jvp(lambda w: self.rhs(u, w), (omega,), (jnp.ones_like(omega),))[1],)
+            return out
         bad, q_safe = self._outside(u * self.scale)
-        dq, J = self.system.linearise(q_safe, omega)
-        J = J * self.scale[None, :] / self.scale[:, None]
-        return jnp.where(bad, jnp.nan, dq / self.scale), jnp.where(bad, jnp.nan, J)
+        out = self.system.linearise(q_safe, omega, speed=speed)
+        dq, J = out[0] / self.scale, out[1] * self.scale[None, :] / self.scale[:, None]
+        out = (dq, J) + ((out[2] / self.scale,) if speed else ())
+        return tuple(jnp.where(bad, jnp.nan, x) for x in out)
 
     def rub(self, q):
         """Largest film-based eccentricity ratio (0 for a generic field)."""
