@@ -81,6 +81,26 @@ def test_second_process_compiles_nothing(tmp_path):
     assert sorted(p.name for p in (cache / "programs").iterdir()) == stored
 
 
+@pytest.mark.slow  # two CLI simulations in fresh processes (~30 s on 2 cores)
+def test_simulation_is_kept_for_the_next_process(tmp_path):
+    """`rotorjax simulate` twice: the integrator's program holds no host callback (diffrax checks
+    its save times by one unless equinox's checks are in the CLI's NaN mode), so the first
+    process stores it and writes it to the cache, and the second loads it and compiles nothing."""
+    cache = tmp_path / "cache"
+    model = os.path.join(os.path.dirname(__file__), "..", "examples", "jeffcott.toml")
+    argv = ["simulate", model, "--speed", "3000", "--revolutions", "5", "--json", "--no-progress"]
+    argv += ["--out", str(tmp_path / "out")]
+    first = _cli(argv, cache)
+    assert first["status"] == 0
+    assert first["refused"] == []
+    assert first["programs"]["plain"] == 0 and first["programs"]["exported"] >= 1
+    assert not list((cache / "programs").glob("*.plain"))
+    second = _cli(argv, cache)
+    assert second["status"] == 0
+    assert second["events"].get(MISSES, 0) == 0
+    assert second["programs"]["loaded"] >= 1 and second["programs"]["exported"] == 0
+
+
 def test_no_cache_writes_nothing(tmp_path):
     cache = tmp_path / "cache"
     out = _cli(["bearing", "--json", "--no-cache"], cache)

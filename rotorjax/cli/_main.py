@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import re
 import sys
 
@@ -103,6 +104,24 @@ def attach_negative_values(argv: list[str]) -> list[str]:
     return out
 
 
+RUNTIME_CHECKS = {"EQX_ON_ERROR": "nan"}
+"""equinox's mode for the runtime checks left inside compiled programs, set by the CLI for its own
+process (a user's own `EQX_ON_ERROR` is kept). The CLI's inputs are checked on the host before any
+program runs, and its analyses return a status instead of raising inside a program; the checks
+that remain belong to the libraries, e.g. diffrax's test that the save times increase, in every
+simulation. In the default mode each is a host callback, and a program holding one can be neither
+kept by the program store nor written to JAX's compilation cache, so every run of `simulate` or
+the demo traced and compiled its integrator again. In NaN mode a check compiles to a `where`
+(a failed one makes its value NaN instead of raising). It takes effect only where equinox is not
+yet imported (a process that runs `main` after importing rotorjax keeps its mode)."""
+
+
+def quiet_runtime_checks() -> None:
+    """Apply `RUNTIME_CHECKS` (before equinox is imported; it reads them at import)."""
+    for k, v in RUNTIME_CHECKS.items():
+        os.environ.setdefault(k, v)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run `rotorjax` with `argv` (default `sys.argv[1:]`); returns the exit status."""
     parser = build_parser()
@@ -119,6 +138,7 @@ def main(argv: list[str] | None = None) -> int:
 
     apply_safe_cpu_flags()
     apply_fast_compile_flags()
+    quiet_runtime_checks()
     import jax
 
     # The library never flips this; the CLI wants float64 for every solve (the Hopf coefficients
