@@ -10,6 +10,8 @@ Each of these relies on something the library does not promise, so each has a te
 - `replace_static_field`: sets a field of a frozen `equinox.Module` copy (`object.__setattr__`).
 - `export_any_custom_call`: `jax.export.DisabledSafetyCheck.custom_call("ALL")`, which jax's
   export check reads as "every target" (its source, not its docstring, says so).
+- `equinox_error_mode`: reads `equinox._config.EQX_ON_ERROR`, the mode equinox's runtime checks
+  compile in (no public accessor).
 """
 
 from __future__ import annotations
@@ -109,3 +111,13 @@ def export_any_custom_call():
     guarantee). For programs that only this jax/jaxlib will load (`rotorjax._programs`). Naming
     each target instead would need the program lowered once more only to read their names."""
     return jax.export.DisabledSafetyCheck.custom_call("ALL")
+
+
+def equinox_error_mode() -> str:
+    """The mode equinox's runtime checks compile in ("raise", "nan", "breakpoint" or "off"),
+    which equinox reads from `EQX_ON_ERROR` once, when it is imported: a later change of the
+    variable does not change it. A traced program depends on it (a check is a host callback in
+    "raise" mode, a `where` in "nan" mode), so `rotorjax._programs` keys stored programs by it."""
+    from equinox import _config
+
+    return str(_config.EQX_ON_ERROR)

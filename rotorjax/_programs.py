@@ -14,7 +14,9 @@ A stored program is found by a key over everything that decides the traced progr
   dtype and weak type of every array input;
 - a digest of rotorjax's own source files and the versions of jax, jaxlib, equinox, optimistix,
   lineax, diffrax and numpy; the jax settings that change a trace (`jax_enable_x64`, the default
-  matmul precision, the dtype promotion rule); the backend.
+  matmul precision, the dtype promotion rule); the backend; equinox's runtime-check mode (the
+  CLI's NaN mode compiles a check to a `where`, so its programs must not be loaded where checks
+  raise).
 
 A static input that refers to code outside those packages (a user's function or class, whose
 source the digest does not cover) cannot be keyed safely: such a call runs as plain
@@ -39,7 +41,7 @@ from pathlib import Path
 import equinox as eqx
 import jax
 
-from ._compat import export_any_custom_call
+from ._compat import equinox_error_mode, export_any_custom_call
 
 _STORE: Path | None = None
 _MEMO: dict[str, object] = {}
@@ -107,6 +109,7 @@ def _env_key() -> bytes:
         str(config.jax_default_matmul_precision),
         str(config.jax_numpy_dtype_promotion),
         jax.default_backend(),
+        equinox_error_mode(),
     )
     return _ENV_KEY + repr(traced_with).encode()
 

@@ -3,6 +3,9 @@ rotorjax relies on: these tests fail when lineax, optimistix or equinox change u
 
 import dataclasses
 import inspect
+import os
+import subprocess
+import sys
 
 import equinox as eqx
 import jax
@@ -113,3 +116,23 @@ def test_export_accepts_every_custom_call_under_all():
     a = jnp.asarray([[4.0, 1.0, 0.0], [1.0, 3.0, 1.0], [0.0, 1.0, 2.0]])
     b = jnp.asarray([1.0, 2.0, 3.0])
     np.testing.assert_array_equal(np.asarray(loaded.call(a, b)), np.asarray(jax.jit(f)(a, b)))
+
+
+def test_equinox_error_mode_is_the_mode_checks_compile_in():
+    """`equinox_error_mode()` reports the mode equinox read at import: in a fresh process with
+    `EQX_ON_ERROR=nan` a check traces to no callback, and with the default it traces to one (so
+    a program store keyed by the mode never serves one kind where the other is expected)."""
+    code = """
+import jax, jax.numpy as jnp, equinox as eqx
+from rotorjax._compat import equinox_error_mode
+jaxpr = str(jax.make_jaxpr(lambda x: eqx.error_if(x, x > 0, "positive"))(jnp.ones(2)))
+print(equinox_error_mode(), "callback" in jaxpr)
+"""
+    for mode, callback in (("nan", False), (None, True)):
+        env = {k: v for k, v in os.environ.items() if k != "EQX_ON_ERROR"}
+        if mode is not None:
+            env["EQX_ON_ERROR"] = mode
+        out = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+        )
+        assert out.stdout.split() == [mode or "raise", str(callback)]

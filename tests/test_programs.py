@@ -138,3 +138,13 @@ def test_untrusted_static_and_tracers_run_plainly(store, short_system):
         rtol=1e-14,
         atol=0,
     )
+
+
+def test_key_holds_equinox_check_mode(monkeypatch):
+    """A program traced with equinox's checks in NaN mode (the CLI's) is keyed apart from one
+    traced where they raise, so neither process loads the other's."""
+    keys = set()
+    for mode in ("raise", "nan"):
+        monkeypatch.setattr(_programs, "equinox_error_mode", lambda mode=mode: mode)
+        keys.add(_programs._env_key())
+    assert len(keys) == 2
