@@ -111,7 +111,7 @@ program runs, and its analyses return a status instead of raising inside a progr
 that remain belong to the libraries, e.g. diffrax's test that the save times increase, in every
 simulation. In the default mode each is a host callback, and a program holding one can be neither
 kept by the program store nor written to JAX's compilation cache, so every run of `simulate` or
-the demo traced and compiled its integrator again. In NaN mode a check compiles to a `where`
+the demo would trace and compile its integrator again. In NaN mode a check compiles to a `where`
 (a failed one makes its value NaN instead of raising). It takes effect only where equinox is not
 yet imported (a process that runs `main` after importing rotorjax keeps its mode)."""
 
