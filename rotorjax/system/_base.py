@@ -288,9 +288,9 @@ class AbstractSystem(eqx.Module):
             lin[k][1][2:] for k, b in enumerate(self.bearings) if k in lin and b.n_internal_states
         ]
         f = jnp.concatenate([g(q, forces, omega)] + rates)
-        j_q = jax.jacfwd(g, argnums=0)(q, forces, omega)
-        j_f = jax.jacfwd(g, argnums=1)(q, forces, omega)  # per bearing (n_rotor, 2)
-        f_w = jax.jacfwd(g, argnums=2)(q, forces, omega) if speed else None
+        # ∂/∂q, ∂/∂F_k (per bearing, (n_rotor, 2)) and, with `speed`, ∂/∂Ω at fixed forces
+        j_q, j_f, *f_w = jax.jacfwd(g, argnums=(0, 1, 2) if speed else (0, 1))(q, forces, omega)
+        f_w = f_w[0] if speed else None
         # ∂r_k/∂q: the journals' relative states are a fixed ±1 selection of q (no parameters), so it
         # is evaluated at trace time, a constant of the compiled program; XLA otherwise rebuilds it
         # at every call. Traced values, if a subclass used any, still

@@ -124,11 +124,16 @@ class _Problem(eqx.Module):
         """(`rhs`, `jacobian`) at u, from one pass through the films for a system (its
         `linearise`; compiled, an unused `rhs` is dropped). With `speed=True`, ∂rhs/∂Ω too, as
         the same pass's fifth tangent."""
-        if self.system is None:
-            out = (self.rhs(u, omega), jax.jacfwd(lambda v: self.rhs(v, omega))(u))
-            if speed:
-                out += (jax.jvp(lambda w: self.rhs(u, w), (omega,), (jnp.ones_like(omega),))[1],)
-            return out
+        if self.system is None:  # one jacfwd over (u[, Ω]), with the value as its aux
+            omega = jnp.asarray(omega, u.dtype)
+            z = jnp.concatenate([u, omega[None]]) if speed else u
+
+            def g(z):
+                out = self.rhs(z[:-1], z[-1]) if speed else self.rhs(z, omega)
+                return out, out
+
+            D, f = jax.jacfwd(g, has_aux=True)(z)
+            return (f, D[:, :-1], D[:, -1]) if speed else (f, D)
         bad, q_safe = self._outside(u * self.scale)
         out = self.system.linearise(q_safe, omega, speed=speed)
         dq, J = out[0] / self.scale, out[1] * self.scale[None, :] / self.scale[:, None]
