@@ -72,12 +72,19 @@ def _append(flags: str) -> None:
         os.environ["XLA_FLAGS"] = (cur + " " + flags).strip()
 
 
-def apply_safe_cpu_flags() -> None:
-    """Append `SAFE_CPU_FLAGS` to `XLA_FLAGS` unless already there, and set `SAFE_CPU_ENV` where
-    unset. Effective only before the first JAX computation creates the CPU backend."""
+def apply_safe_cpu_flags(*, one_thread_pool: bool = True) -> None:
+    """Append `SAFE_CPU_FLAGS` to `XLA_FLAGS` unless already there, and, with
+    `one_thread_pool`, set `SAFE_CPU_ENV` where unset. Effective only before the first JAX
+    computation creates the CPU backend.
+
+    The test suite takes the one-thread pool (its tests reach jaxlib's gtsv, and its xdist
+    workers share the cores). The CLI does not: it never calls gtsv, and one pool thread runs
+    one compiled program at a time, so the demo's transients, which it runs side by side in
+    threads, would wait for each other."""
     _append(SAFE_CPU_FLAGS)
-    for name, value in SAFE_CPU_ENV.items():
-        os.environ.setdefault(name, value)
+    if one_thread_pool:
+        for name, value in SAFE_CPU_ENV.items():
+            os.environ.setdefault(name, value)
 
 
 def apply_fast_compile_flags() -> None:

@@ -89,9 +89,9 @@ def test_jeffcott_example_json_and_campbell(capsys, tmp_path):
 def test_rotor_example_json():
     # In a subprocess with a time limit: with JAX's asynchronous CPU dispatch, `threshold_speed`
     # on a RotorBearingSystem was seen to stall inside its jitted solve (the CLI now dispatches
-    # synchronously), and so it did when jaxlib's gtsv deadlocked a 2-thread XLA pool (the CLI
-    # sets NPROC=1, see rotorjax/_xla.py: NPROC is dropped here so that the CLI must set it
-    # itself); a stall fails the test rather than hanging the suite.
+    # synchronously), and so it did when jaxlib's gtsv deadlocked a 2-thread XLA pool. The CLI
+    # keeps XLA's default pool (see rotorjax/_xla.py), so NPROC, which the suite sets, is dropped
+    # here: the CLI runs as a user's does. A stall fails the test rather than hanging the suite.
     env = {k: v for k, v in os.environ.items() if k != "NPROC"}
     try:
         proc = subprocess.run(

@@ -72,6 +72,25 @@ def test_the_pool_is_xlas_default_unless_configured():
         assert _run(script) == str(n)
 
 
+SAFE_FLAGS = """
+import json, os
+from rotorjax._xla import apply_safe_cpu_flags
+apply_safe_cpu_flags(one_thread_pool={arg})
+print(json.dumps([os.environ.get("XLA_FLAGS", ""), os.environ.get("NPROC")]))
+"""
+
+
+def test_the_clis_safe_flags_keep_xlas_default_pool():
+    """The CLI serialises XLA's scheduling but keeps the default pool (the demo's transients run
+    side by side in threads, which a one-thread pool would queue); the suite takes one thread."""
+    from rotorjax._xla import SAFE_CPU_FLAGS
+
+    for one_thread_pool, nproc in ((False, None), (True, "1")):
+        flags, got = json.loads(_run(SAFE_FLAGS.format(arg=one_thread_pool)))
+        assert flags.split() == SAFE_CPU_FLAGS.split()
+        assert got == nproc
+
+
 PRINT_AFTER_CONFIGURE = """
 import json, os, rotorjax
 rotorjax.configure_cpu({arg})

@@ -12,6 +12,8 @@
    - the subcritical one (the default model, K̄ = 1, Γ = 0.5): starts inside (0.7×) and outside
      (1.4×) the unstable cycle of 0.15 c_b, below Ω_th; Ω_fold is the lowest speed of a large
      whirl.
+   The transients run side by side in threads, one per core (each is one compiled program, which
+   runs without the GIL), while the other case's branch is continued.
 3. A summary table; PNG, CSV and JSON files in the output folder.
 """
 
@@ -20,9 +22,11 @@ from __future__ import annotations
 import functools
 import json
 import math
+import os
 import sys
 import time
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 
 from ._report import demo_text, output_folder, run_words, wrap
 
@@ -128,6 +132,14 @@ def make_system(grid):
     return functools.partial(_groups_system, grid=grid)
 
 
+def _workers():
+    """Threads for the transients: the cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
 def _save_times(t_end, period, n_save=N_SAVE, tail=ORBIT_TAIL, tail_periods=6.0):
     """Coarse samples over the run, then dense samples over its last `tail_periods` periods."""
     import numpy as np
@@ -171,6 +183,7 @@ def _transient(system, omega, q0, t_end, period, c, **info):
 
     from ..analysis import settled_whirl, simulate
 
+    t0 = time.perf_counter()
     save = _save_times(t_end, period)
     r = simulate(system, omega, q0, float(save[-1]), saveat=save, rtol=1e-7, throw=False)
     ts, xy = _journal_xy(r)
@@ -187,12 +200,14 @@ def _transient(system, omega, q0, t_end, period, c, **info):
         "ended_by": r.event or ("t_end" if bool(r.succeeded) else r.message),
         "final_amplitude_c": final,
         "final_offset_c": float(np.hypot(*xy[-1]) / c),
+        "wall_s": time.perf_counter() - t0,
         "_xy": xy,
     }
 
 
-def _run_case(h, cfg, c):
-    """The verdict of one design and the transients that check it.
+def _run_case(h, cfg, c, pool):
+    """The verdict of one design, and the transients that check it submitted to `pool` (a
+    `concurrent.futures.Executor`).
 
     Supercritical: two runs at the branch's stable small cycle that attracts fastest (the smallest
     relaxation time from its Floquet multipliers), started at `SUPER_STARTS` × that cycle; on a
@@ -202,7 +217,8 @@ def _run_case(h, cfg, c):
     outside it (`SUB_STARTS`).
 
     **Returns:** `(case, runs)`: the summary's fields (with the verdict under `_verdict` and the
-    cycles to draw under `_cycles`) and the transients (with their orbits under `_xy`).
+    cycles to draw under `_cycles`; `_finish_case` completes them once the runs are done) and
+    the transients' futures (each a run's summary, with its orbit under `_xy`).
     """
     import numpy as np
 
@@ -225,7 +241,8 @@ def _run_case(h, cfg, c):
     def starts(orb, factors, t_end, kind):
         """Transients at the cycle's speed from `factors` × the cycle (about its centre)."""
         return [
-            _transient(
+            pool.submit(
+                _transient,
                 system,
                 float(orb.omega),
                 orb.scaled_state(f),
@@ -254,14 +271,7 @@ def _run_case(h, cfg, c):
         cycles["small"].append((_normal_form_xy(h, omega), "normal form (Eqs. 38–42)", ":"))
         cycles["small"].append((_cycle_xy(system, orb), "harmonic balance (stable)", "--"))
         t_end = min(cfg["super_relax"] * t_relax, cfg["max_time"])
-        for r in starts(orb, SUPER_STARTS, t_end, lambda f: "settle"):
-            runs.append(r)
-            if r["final_amplitude_c"] is not None:
-                # the share of the start's offset from the cycle that is left, against the
-                # Floquet multipliers' e^(−t/τ)
-                a = float(orb.amplitude) / c
-                r["offset_left"] = (r["final_amplitude_c"] - a) / (r["start_amplitude_c"] - a)
-                r["offset_left_floquet"] = math.exp(-r["t_end_s"] / t_relax)
+        runs += starts(orb, SUPER_STARTS, t_end, lambda f: "settle")
         if v.outcome == "hard":
             w_jump = float(v.omega_jump)
             omega_b = w_jump + JUMP_MARGIN * (w_jump - w_th)
@@ -270,7 +280,8 @@ def _run_case(h, cfg, c):
             else:  # the last stable small cycle before it loses stability
                 start = b.orbits[b.nearest(w_jump, small)]
             runs.append(
-                _transient(
+                pool.submit(
+                    _transient,
                     system,
                     omega_b,
                     np.asarray(start.state),
@@ -337,13 +348,23 @@ def _run_case(h, cfg, c):
         "hb_stable": bool(orb.stable),
         "hb_truncation_error": _num(orb.truncation_error),
         "hb_relaxation_time_s": _num(t_relax),
-        "runs": [{k: val for k, val in r.items() if not k.startswith("_")} for r in runs],
         "notes": notes,
-        "timing_s": {"branch": t_branch, "transients": time.perf_counter() - t0 - t_branch},
+        "timing_s": {"branch": t_branch},
         "_verdict": v,
         "_cycles": cycles,
     }
     return case, runs
+
+
+def _finish_case(case, runs):
+    """Add the finished transients `runs` to `case`: on the settling runs, the share of the
+    start's offset from the cycle that is left, against the Floquet multipliers' e^(−t/τ)."""
+    a, t_relax = case["hb_amplitude_c"], case["hb_relaxation_time_s"]
+    for r in runs:
+        if r["kind"] == "settle" and r["final_amplitude_c"] is not None:
+            r["offset_left"] = (r["final_amplitude_c"] - a) / (r["start_amplitude_c"] - a)
+            r["offset_left_floquet"] = math.exp(-r["t_end_s"] / t_relax)
+    case["runs"] = [{k: val for k, val in r.items() if not k.startswith("_")} for r in runs]
 
 
 def _orbit_axes(ax, bearing, runs, cycles, zoom):
@@ -603,37 +624,49 @@ def run(args) -> int:
 
     # 2. The two cases: the global verdict (the branch of cycles by harmonic balance), then
     # transients that check it.
+    # Each transient is one compiled program that runs without the GIL: they run side by side,
+    # one per core, while the second case's branch is continued. The subcritical case goes
+    # first: its start outside the unstable cycle grows to a large whirl, the longest run.
     i_sup, i_sub = len(g_all) - 2, len(g_all) - 1
     cases, sims, branches = {}, {}, {}
     t0 = time.perf_counter()
-    for name, i, spec in (("supercritical", i_sup, SUPER_CASE), ("subcritical", i_sub, SUB_CASE)):
-        if not res.found[i]:
+    with ThreadPoolExecutor(_workers()) as pool:
+        for name, i, spec in (
+            ("subcritical", i_sub, SUB_CASE),
+            ("supercritical", i_sup, SUPER_CASE),
+        ):
+            if not res.found[i]:
+                print(
+                    f"rotorjax demo: error: the {name} case {spec}: {res.messages[i]}",
+                    file=sys.stderr,
+                )
+                return 1
             print(
-                f"rotorjax demo: error: the {name} case {spec}: {res.messages[i]}", file=sys.stderr
+                f"  {name} case (K̄ = {spec['stiffness_bar']:g}, Γ = {spec['gamma']:g}): the "
+                "branch of cycles by harmonic balance, and transients ...",
+                flush=True,
             )
-            return 1
-        print(
-            f"  {name} case (K̄ = {spec['stiffness_bar']:g}, Γ = {spec['gamma']:g}): the branch "
-            "of cycles by harmonic balance, and transients ...",
-            flush=True,
-        )
-        h = res.hopf_result(i)
-        try:
-            case, runs = _run_case(h, cfg, c)
-        except (PeriodicOrbitError, ValueError) as e:
-            print(f"rotorjax demo: error: the {name} case {spec}: {e}", file=sys.stderr)
-            return 1
-        case = {"gamma": spec["gamma"], "stiffness_bar": spec["stiffness_bar"], **case}
-        case["omega_bar_th"] = float(res.omega_bar_th[i, 0])
-        if case["type"] != name:
-            print(
-                f"rotorjax demo: error: the {name} case {spec} is {case['type']} on the "
-                f"{cfg['grid'][0]}x{cfg['grid'][1]} grid",
-                file=sys.stderr,
-            )
-            return 1
-        cases[name], sims[name], branches[name] = case, runs, case.pop("_verdict")
+            h = res.hopf_result(i)
+            try:
+                case, runs = _run_case(h, cfg, c, pool)
+            except (PeriodicOrbitError, ValueError) as e:
+                print(f"rotorjax demo: error: the {name} case {spec}: {e}", file=sys.stderr)
+                return 1
+            case = {"gamma": spec["gamma"], "stiffness_bar": spec["stiffness_bar"], **case}
+            case["omega_bar_th"] = float(res.omega_bar_th[i, 0])
+            if case["type"] != name:
+                print(
+                    f"rotorjax demo: error: the {name} case {spec} is {case['type']} on the "
+                    f"{cfg['grid'][0]}x{cfg['grid'][1]} grid",
+                    file=sys.stderr,
+                )
+                return 1
+            cases[name], sims[name], branches[name] = case, runs, case.pop("_verdict")
+        for name, futures in sims.items():
+            sims[name] = [f.result() for f in futures]
+            _finish_case(cases[name], sims[name])
     t_sim = time.perf_counter() - t0
+    cases = {name: cases[name] for name in ("supercritical", "subcritical")}
 
     bearing = probe.bearings[0]
     for name in ("supercritical", "subcritical"):

@@ -136,7 +136,8 @@ def main(argv: list[str] | None = None) -> int:
 
     from .._xla import apply_fast_compile_flags, apply_safe_cpu_flags
 
-    apply_safe_cpu_flags()
+    # XLA's default intra-op pool: the CLI never calls jaxlib's gtsv (see rotorjax/_xla.py)
+    apply_safe_cpu_flags(one_thread_pool=False)
     apply_fast_compile_flags()
     quiet_runtime_checks()
     import jax
