@@ -30,12 +30,10 @@ from ._harmonic_balance import (
     DEFAULT_HARMONICS,
     DEFAULT_NEWTON_TOL,
     N_DENSE,
-    _magnus_multipliers,
     _unpack,
     analyse,
     hb_config,
     synthesise,
-    truncation_error,
 )
 from ._hb_continuation import hb_arclength, pinned_unknowns
 from ._orbit import COLLAPSE_AMPLITUDE, _Problem, semi_amplitude
@@ -61,20 +59,20 @@ def _problem_of(system):
     return _Problem(system.unchecked(), None, scale, None)
 
 
-def _measure(problem, C, w, omega, whirl_ref, cfg):
+def _measure(problem, C, analysis):
     """Amplitude [m], ε_rub, size (scaled), spectral radius, dominant multiplier and truncation
-    error of the cycle with coefficients C."""
+    error of the cycle with coefficients C, whose multipliers and truncation error the corrector
+    measured (`analysis`, a `CycleAnalysis`)."""
     us = synthesise(C, N_DENSE)
     qs = us * problem.scale
     amp = semi_amplitude(jax.vmap(problem.amplitude_signal)(qs))
     rub = jnp.max(jax.vmap(problem.rub)(qs))
     size = jnp.max(jnp.ptp(us, axis=0))
-    mu, _ = _magnus_multipliers(problem, C, w, omega, whirl_ref, cfg.n_time)
+    mu = analysis.multipliers
     trivial = jnp.argmin(jnp.abs(mu - 1.0))
     mag = jnp.where(jnp.arange(mu.shape[0]) == trivial, -1.0, jnp.abs(mu))
     k = jnp.argmax(mag)
-    trunc = truncation_error(problem, C, w, omega, whirl_ref, cfg.n_time)
-    return amp, rub, size, mag[k], mu[k], trunc
+    return amp, rub, size, mag[k], mu[k], analysis.truncation_error
 
 
 class BranchRecord(eqx.Module):
@@ -115,12 +113,12 @@ def _one_branch(hopf, lo, hi, first_amplitude, wall_limit, cfg, budget, max_poin
         w0 = 2 * jnp.pi / T
         ref = (omega, w0, 0.1 * jnp.abs(omega))
         Z, tan = pinned_unknowns(C0)
-        z, ok, res, steps = hb_arclength(problem, Z, tan, C0, ref, cfg)
+        z, ok, res, steps, analysis = hb_arclength(problem, Z, tan, C0, ref, cfg)
         C, w = _unpack(z, H, n)
-        return C, w * w0, omega + z[-1] * 0.1 * jnp.abs(omega), ok, steps
+        return C, w * w0, omega + z[-1] * 0.1 * jnp.abs(omega), ok, steps, analysis
 
-    C1, f1, om1, ok1, st1 = pinned(w_th * (1 + side * d1))
-    C2, f2, om2, ok2, st2 = pinned(w_th * (1 + side * 2.25 * d1))
+    C1, f1, om1, ok1, st1, a1 = pinned(w_th * (1 + side * d1))
+    C2, f2, om2, ok2, st2, a2 = pinned(w_th * (1 + side * 2.25 * d1))
     omega_ref, whirl_ref, scale = om1, f1, 0.1 * jnp.abs(om1)
     ref = (omega_ref, whirl_ref, scale)
 
@@ -130,8 +128,8 @@ def _one_branch(hopf, lo, hi, first_amplitude, wall_limit, cfg, budget, max_poin
         )
 
     Z1, Z2 = pack(C1, f1, om1), pack(C2, f2, om2)
-    m1 = _measure(problem, C1, f1 / whirl_ref, om1, whirl_ref, cfg)
-    m2 = _measure(problem, C2, f2 / whirl_ref, om2, whirl_ref, cfg)
+    m1 = _measure(problem, C1, a1)
+    m2 = _measure(problem, C2, a2)
     start_ok = ok1 & ok2 & (m1[2] >= COLLAPSE_AMPLITUDE) & (m2[2] >= COLLAPSE_AMPLITUDE)
     ds0 = jnp.linalg.norm(Z2 - Z1)
     ds_max, ds_min = STEP_CONTROL.max_factor * ds0, STEP_CONTROL.min_fraction * ds0
@@ -148,11 +146,11 @@ def _one_branch(hopf, lo, hi, first_amplitude, wall_limit, cfg, budget, max_poin
         t = t / jnp.linalg.norm(t)
         Z_pred = Z_cur + ds * t
         C_prev, _ = _unpack(Z_cur, H, n)
-        z, ok, res, steps = hb_arclength(problem, Z_pred, t, C_prev, ref, cfg)
+        z, ok, res, steps, analysis = hb_arclength(problem, Z_pred, t, C_prev, ref, cfg)
         ok = ok & jnp.all(jnp.isfinite(z)) & (jnp.linalg.norm(z - Z_pred) <= ds)
-        C, w = _unpack(z, H, n)
+        C, _ = _unpack(z, H, n)
         om = omega_ref + z[-1] * scale
-        amp, rub, size, rho, dom, trunc = _measure(problem, C, w, om, whirl_ref, cfg)
+        amp, rub, size, rho, dom, trunc = _measure(problem, C, analysis)
         ok = ok & jnp.isfinite(amp) & (rub < 1.0)
         collapsed = ok & (size < COLLAPSE_AMPLITUDE)
         out_of_range = ok & ~collapsed & ((om < lo) | (om > hi))

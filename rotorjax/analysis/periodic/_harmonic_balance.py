@@ -166,6 +166,12 @@ def _aft(C, problem, omega, *, n_time):
 
 @_aft.def_jvp
 def _aft_jvp(primals, tangents, *, n_time):
+    out, dout, _ = _aft_rule(primals, tangents, n_time)
+    return out, dout
+
+
+def _aft_rule(primals, tangents, n_time):
+    """The AFT map's value, its tangent, and the state Jacobian at the N time points."""
     C, problem, omega = primals
     dC, dproblem, domega = tangents
     H = (C.shape[0] - 1) // 2
@@ -190,7 +196,25 @@ def _aft_jvp(primals, tangents, *, n_time):
 
         _, dFp = eqx.filter_jvp(g, (problem,), (dproblem,))
         dF = dF + dFp
-    return out, analyse(dF, H)
+    return out, analyse(dF, H), J
+
+
+@eqx.filter_custom_jvp
+def _aft_sampled(C, problem, omega, *, n_time):
+    """`(F(c), J)`: the AFT map of `_aft` and, beside it, the state Jacobian ∂f/∂u at the N time
+    points (scaled units, 1/s; shape (N, n, n)) that its derivative is made of. Under Newton's
+    linearisation the Jacobian comes from the same film pass as the tangents, so a corrector
+    that returns it as its aux has the Floquet samples of its last iterate for free. The
+    Jacobian output carries no derivative."""
+    U = synthesise(C, n_time)
+    Fu, J = jax.vmap(lambda u: problem.linearise(u, omega))(U)
+    return analyse(Fu, (C.shape[0] - 1) // 2), J
+
+
+@_aft_sampled.def_jvp
+def _aft_sampled_jvp(primals, tangents, *, n_time):
+    out, dout, J = _aft_rule(primals, tangents, n_time)
+    return (out, J), (dout, jnp.zeros_like(J))
 
 
 def hb_equations(C, w, omega, problem, omega_ref, n_time):
@@ -444,15 +468,25 @@ def _dense(problem, C, T):
 _dense_jit = eqx.filter_jit(_dense)
 
 
+def balance_and_truncation(problem, C, w, omega, omega_ref, n_time):
+    """`(r, error)` from one pass of f over the 2N-point grid: the balance r (as `hb_equations`
+    at N points: f at the grid's even points, which are the N AFT times) and the truncation
+    error (module docstring: the 2H-harmonic residual at the zero-padded coefficients, largest
+    entry relative to the largest coefficient)."""
+    H, n = (C.shape[0] - 1) // 2, C.shape[1]
+    C2 = jnp.zeros((4 * H + 1, n), C.dtype)
+    C2 = C2.at[: H + 1].set(C[: H + 1]).at[2 * H + 1 : 3 * H + 1].set(C[H + 1 :])
+    f = jax.vmap(lambda u: problem.rhs(u, omega))(synthesise(C2, 2 * n_time))
+    r = w * derivative(C) - analyse(f[::2], H) / omega_ref
+    r2 = w * derivative(C2) - analyse(f, 2 * H) / omega_ref
+    return r, jnp.max(jnp.abs(r2)) / jnp.maximum(jnp.max(jnp.abs(C[1:])), 1e-300)
+
+
 @_programs.jit
 def truncation_error(problem, C, w, omega, omega_ref, n_time):
     """Largest entry of the 2H-harmonic residual at the H-harmonic solution, relative to the
     largest coefficient (module docstring)."""
-    H, n = (C.shape[0] - 1) // 2, C.shape[1]
-    C2 = jnp.zeros((4 * H + 1, n), C.dtype)
-    C2 = C2.at[: H + 1].set(C[: H + 1]).at[2 * H + 1 : 3 * H + 1].set(C[H + 1 :])
-    r = hb_equations(C2, w, omega, problem, omega_ref, 2 * n_time)
-    return jnp.max(jnp.abs(r)) / jnp.maximum(jnp.max(jnp.abs(C[1:])), 1e-300)
+    return balance_and_truncation(problem, C, w, omega, omega_ref, n_time)[1]
 
 
 @_programs.jit
@@ -465,11 +499,25 @@ def _hill_multipliers(problem, C, w, omega, omega_ref, n_time):
 
 
 def orbit_from_coefficients(
-    problem, omega, C, w, omega_ref, ok, res, steps, hb: HBConfig, floquet, flow_cfg, stats
+    problem,
+    omega,
+    C,
+    w,
+    omega_ref,
+    ok,
+    res,
+    steps,
+    hb: HBConfig,
+    floquet,
+    flow_cfg,
+    stats,
+    analysis=None,
 ) -> PeriodicOrbit:
     """A `PeriodicOrbit` from converged (or failed) HB coefficients, with its status.
     `floquet=None` leaves the multipliers and the truncation error unset (NaN): for the points
-    that only locate a fold."""
+    that only locate a fold. `analysis`: the truncation error and Magnus multipliers that the
+    corrector measured already (`hb_arclength`'s `CycleAnalysis`), used for `floquet="magnus"`
+    instead of measuring them again."""
     C = jnp.asarray(C)
     n = problem.n
     freq = float(w) * float(omega_ref)
@@ -488,10 +536,15 @@ def orbit_from_coefficients(
     err = float("nan")
     if floquet is not None and bool(ok) and finite and size >= COLLAPSE_AMPLITUDE and max_rub < 1.0:
         om = jnp.asarray(omega, C.dtype)
-        err = float(
-            truncation_error(problem, C, jnp.asarray(w), om, jnp.asarray(omega_ref), hb.n_time)
-        )
-        if floquet == "monodromy":
+        if analysis is not None and floquet == "magnus":
+            err = float(analysis.truncation_error)
+        else:
+            err = float(
+                truncation_error(problem, C, jnp.asarray(w), om, jnp.asarray(omega_ref), hb.n_time)
+            )
+        if analysis is not None and floquet == "magnus":
+            mult, M = analysis.multipliers, analysis.monodromy
+        elif floquet == "monodromy":
             u0 = qs[:1] / problem.scale  # the orbit at τ = 0 (scaled)
             M, *_ = _analyse(problem, u0, jnp.asarray(T), om, flow_cfg, 2)
             mult = jnp.asarray(np.linalg.eigvals(np.asarray(M)))

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import warnings
 
+import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 import optimistix as optx
@@ -22,11 +24,14 @@ from ... import _programs
 from ._events import _branch, refine_fold
 from ._harmonic_balance import (
     HBConfig,
+    _aft_sampled,
     _coefficients_from_guess,
     _converged,
     _phase,
     _unpack,
-    hb_equations,
+    balance_and_truncation,
+    derivative,
+    magnus_monodromy,
     orbit_from_coefficients,
 )
 from ._orbit import (
@@ -40,9 +45,26 @@ from ._orbit import (
 from ._steps import STEP_CONTROL, StepControl
 
 
+class CycleAnalysis(eqx.Module):
+    """What `hb_arclength` measures at its solution: the truncation error (as
+    `truncation_error`), and the Floquet multipliers and monodromy (scaled units) by the Magnus
+    integral of the state Jacobian sampled at the AFT times."""
+
+    truncation_error: jax.Array
+    multipliers: jax.Array
+    monodromy: jax.Array
+
+
 @_programs.jit
 def hb_arclength(problem, Z_pred, tangent, C_prev, ref, cfg: HBConfig):
     """Newton on (c, w, p): the balance at Ω(p), the phase against C_prev and the arclength.
+    Returns `(z, ok, residual, Newton steps, CycleAnalysis)`.
+
+    The cycle's analysis costs no film pass of its own. Newton's last linearisation sampled the
+    state Jacobian at the AFT times of its last iterate (`_aft_sampled`, the equations' aux),
+    one update (below `newton_tol`) from the solution: the Magnus multipliers are made of those
+    samples. One pass of f over the 2N-point grid gives both the residual at the solution (its
+    even points are the N AFT times) and the truncation error.
 
     Newton, not Chord: a chord corrector halves the branch's time, but its iteration count (5–12
     where Newton takes 3–5, growing with the step) does not map onto the Newton-count rule of
@@ -55,21 +77,31 @@ def hb_arclength(problem, Z_pred, tangent, C_prev, ref, cfg: HBConfig):
     def G(z, args):
         C, w = _unpack(z, H, n)
         om = omega_ref + z[-1] * omega_scale
-        r = hb_equations(C, w, om, problem, whirl_ref, cfg.n_time)
+        F, J = _aft_sampled(C, problem, om, n_time=cfg.n_time)
+        r = w * derivative(C) - F / whirl_ref
         arc = jnp.sum((z - Z_pred) * tangent)
-        return jnp.concatenate([r.reshape(-1), _phase(C - C_prev, C_prev)[None], arc[None]])
+        eqs = jnp.concatenate([r.reshape(-1), _phase(C - C_prev, C_prev)[None], arc[None]])
+        return eqs, J
 
     sol = optx.root_find(
         G,
         optx.Newton(rtol=cfg.newton_tol, atol=cfg.newton_tol),
         Z_pred,
+        has_aux=True,
         max_steps=cfg.max_newton,
         throw=False,
     )
     z = sol.value
-    res = jnp.max(jnp.abs(G(z, None)))
+    C, w = _unpack(z, H, n)
+    om = omega_ref + z[-1] * omega_scale
+    r, trunc = balance_and_truncation(problem, C, w, om, whirl_ref, cfg.n_time)
+    arc = jnp.sum((z - Z_pred) * tangent)
+    res = jnp.max(jnp.abs(jnp.concatenate([r.reshape(-1), _phase(C - C_prev, C_prev)[None]])))
+    res = jnp.maximum(res, jnp.abs(arc))
     ok = _converged(sol, z, res, cfg)
-    return z, ok, res, sol.stats["num_steps"]
+    Phi = magnus_monodromy(sol.aux, 2 * jnp.pi / (w * whirl_ref))
+    analysis = CycleAnalysis(trunc, jnp.linalg.eigvals(Phi), Phi)
+    return z, ok, res, sol.stats["num_steps"], analysis
 
 
 def _reference(*xs):
@@ -113,11 +145,11 @@ def continue_cycles_hb(
         raise ValueError(f"omega_scale = {omega_scale!r} is invalid: must be > 0")
     ref = _reference(omega_ref, whirl_ref, omega_scale)
 
-    def finish(z, ok, res, steps, floquet="magnus"):
+    def finish(z, ok, res, steps, analysis, floquet="magnus"):
         C, w = _unpack(jnp.asarray(z), H, n)
         om = omega_ref + float(z[-1]) * omega_scale
         return orbit_from_coefficients(
-            problem, om, C, float(w), whirl_ref, ok, res, steps, hb, floquet, None, {}
+            problem, om, C, float(w), whirl_ref, ok, res, steps, hb, floquet, None, {}, analysis
         )
 
     orbits = [o1, o2]
@@ -143,7 +175,7 @@ def continue_cycles_hb(
         t = t / np.linalg.norm(t)
         Z_pred = Zs[-1] + ds * t
         C_prev = jnp.asarray(orbits[-1].harmonics)
-        z, ok, res, steps = hb_arclength(
+        z, ok, res, steps, analysis = hb_arclength(
             problem, jnp.asarray(Z_pred), jnp.asarray(t), C_prev, ref, hb
         )
         steps = int(steps)
@@ -153,7 +185,7 @@ def continue_cycles_hb(
         # a corrector that moved further than the step itself has jumped (to another branch)
         ok = bool(ok) and float(np.linalg.norm(z - Z_pred)) <= ds
         if ok:
-            o = finish(z, ok, res, steps)
+            o = finish(z, ok, res, steps, analysis)
             if o.status == COLLAPSED:
                 stop = f"the branch returned to an equilibrium at Ω = {o.omega:.6g} rad/s"
                 break
@@ -199,14 +231,15 @@ def continue_cycles_hb(
 
     def refine(s, k, stats):
         def correct(z_pred, t, base):
-            z, ok, res, steps = hb_arclength(
+            z, ok, res, steps, _ = hb_arclength(
                 problem, jnp.asarray(z_pred), jnp.asarray(t), jnp.asarray(base.harmonics), ref, hb
             )
             stats["newton_steps"] += int(steps)
             if not bool(ok):
                 return None
             z = np.asarray(z)
-            o = finish(z, ok, res, steps, floquet=None)  # the fit needs Ω and the amplitude only
+            # the fit needs Ω and the amplitude only
+            o = finish(z, ok, res, steps, None, floquet=None)
             return None if o.status != CONVERGED else (z, o)
 
         return refine_fold(s, Zs, orbits, k, np.linalg.norm, correct)
@@ -233,12 +266,12 @@ def pinned_start(problem, guess, omega, hb: HBConfig):
     scale = 0.1 * abs(omega) if problem.system is not None else 1.0
     ref = _reference(omega, w0, scale)
     Z, t = pinned_unknowns(jnp.asarray(C0))
-    z, ok, res, steps = hb_arclength(problem, Z, t, jnp.asarray(C0), ref, hb)
+    z, ok, res, steps, analysis = hb_arclength(problem, Z, t, jnp.asarray(C0), ref, hb)
     z = np.asarray(z)
     C, w = _unpack(jnp.asarray(z), hb.n_harmonics, problem.n)
     om = float(omega) + float(z[-1]) * scale
     o = orbit_from_coefficients(
-        problem, om, C, float(w), float(w0), ok, res, steps, hb, "magnus", None, {}
+        problem, om, C, float(w), float(w0), ok, res, steps, hb, "magnus", None, {}, analysis
     )
     if not o.converged:
         raise PeriodicOrbitError(
