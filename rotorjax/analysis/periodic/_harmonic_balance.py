@@ -92,6 +92,19 @@ class HBConfig(eqx.Module):
     newton_tol: float = eqx.field(static=True)
     max_newton: int = eqx.field(static=True)
 
+    def newton(self) -> optx.Newton:
+        """Newton, stopped once its step is below √newton_tol / 10 (and the residual before
+        it too). Newton converges quadratically here, so the point after such a step lies
+        within about its square of the solution: the step that a `newton_tol` test on the step
+        would add only confirms it. Whether the returned point solves the equations is decided
+        on its residual against `newton_tol` (`_converged`)."""
+        tol = STEP_TOL_FACTOR * self.newton_tol**0.5
+        return optx.Newton(rtol=tol, atol=tol)
+
+
+STEP_TOL_FACTOR = 0.1
+"""Newton's step tolerance as a multiple of √newton_tol (`HBConfig.newton`)."""
+
 
 def hb_config(n_harmonics, n_time, newton_tol, max_newton) -> HBConfig:
     H = int(n_harmonics)
@@ -239,7 +252,7 @@ def hb_solve(problem, omega, C0, w0, C_ref, omega_ref, cfg: HBConfig):
     y0 = jnp.concatenate([C0.reshape(-1), jnp.asarray(w0, C0.dtype)[None]])
     sol = optx.root_find(
         G,
-        optx.Newton(rtol=cfg.newton_tol, atol=cfg.newton_tol),
+        cfg.newton(),
         y0,
         max_steps=cfg.max_newton,
         throw=False,
@@ -252,11 +265,12 @@ def hb_solve(problem, omega, C0, w0, C_ref, omega_ref, cfg: HBConfig):
 
 
 def _converged(sol, y, res, cfg):
-    """Newton's own criterion (step and residual), or the balance met to `newton_tol`: an
-    ill-conditioned Jacobian (cond ~ 1e6 near a fold) lets the steps dither at ~1e-10 after the
-    residual has reached round-off, and the equations, not the step, define the orbit."""
-    met = sol.result == optx.RESULTS.successful
-    return (met | (res <= cfg.newton_tol)) & jnp.all(jnp.isfinite(y))
+    """The equations met to `newton_tol` at the returned point (largest entry of the residual),
+    whatever Newton's own verdict: its stopping test is on the step (`HBConfig.newton`), and an
+    ill-conditioned Jacobian (cond ~ 1e6 near a fold) lets the steps dither after the residual
+    has reached round-off. The equations, not the step, define the orbit."""
+    del sol
+    return (res <= cfg.newton_tol) & jnp.all(jnp.isfinite(y))
 
 
 # ------------------------------------------------------------------------------------------------
@@ -611,7 +625,10 @@ def harmonic_balance(
     - `floquet`: "monodromy" (one variational diffrax integration over the period, flow rtol
       `rtol`), "magnus" (the Magnus integral of the state Jacobian at the AFT times, no flow
       integration) or "hill" (Hill's method, no integration).
-    - `newton_tol`, `max_newton`: Newton's tolerance (on the coefficients, scaled units) and budget.
+    - `newton_tol`, `max_newton`: the tolerance on the equations' largest residual (scaled
+      units) that the solution must meet, and Newton's budget. Newton stops once its step is
+      below √newton_tol / 10; converging quadratically, it is then within about the square of
+      that step of the solution, and the residual there decides.
     - `truncation_tol`: the relative truncation error above which a warning is issued.
     - `measure(q) -> scalar`: the signal whose semi-amplitude is `amplitude` (default: journal 0's
       x relative to its housing [m], or x[0] for a `VectorField`).

@@ -62,8 +62,9 @@ def hb_arclength(problem, Z_pred, tangent, C_prev, ref, cfg: HBConfig):
 
     The cycle's analysis costs no film pass of its own. Newton's last linearisation sampled the
     state Jacobian at the AFT times of its last iterate (`_aft_sampled`, the equations' aux),
-    one update (below `newton_tol`) from the solution: the Magnus multipliers are made of those
-    samples. One pass of f over the 2N-point grid gives both the residual at the solution (its
+    one update (below √newton_tol / 10, `HBConfig.newton`) from the solution: the Magnus
+    multipliers are made of those samples (on the Jeffcott branches they move by < 1e-7 from
+    the samples at the solution, below the Magnus method's own error against Hill's). One pass of f over the 2N-point grid gives both the residual at the solution (its
     even points are the N AFT times) and the truncation error.
 
     Newton, not Chord: a chord corrector halves the branch's time, but its iteration count (5–12
@@ -85,7 +86,7 @@ def hb_arclength(problem, Z_pred, tangent, C_prev, ref, cfg: HBConfig):
 
     sol = optx.root_find(
         G,
-        optx.Newton(rtol=cfg.newton_tol, atol=cfg.newton_tol),
+        cfg.newton(),
         Z_pred,
         has_aux=True,
         max_steps=cfg.max_newton,
