@@ -64,8 +64,9 @@ def hb_arclength(problem, Z_pred, tangent, C_prev, ref, cfg: HBConfig):
     state Jacobian at the AFT times of its last iterate (`_aft_sampled`, the equations' aux),
     one update (below √newton_tol / 10, `HBConfig.newton`) from the solution: the Magnus
     multipliers are made of those samples (on the Jeffcott branches they move by < 1e-7 from
-    the samples at the solution, below the Magnus method's own error against Hill's). One pass of f over the 2N-point grid gives both the residual at the solution (its
-    even points are the N AFT times) and the truncation error.
+    the samples at the solution, below the Magnus method's own error against Hill's). One pass
+    of f over the 2N-point grid gives both the residual at the solution (its even points are the
+    N AFT times) and the truncation error.
 
     Newton, not Chord: a chord corrector halves the branch's time, but its iteration count (5–12
     where Newton takes 3–5, growing with the step) does not map onto the Newton-count rule of
