@@ -2,6 +2,7 @@
 
 import csv
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -27,12 +28,16 @@ def test_demo_quick_writes_every_promised_file(tmp_path):
     exe = Path(sys.executable).with_name("rotorjax")
     assert exe.exists(), f"the console script {exe} is not installed"
     out = tmp_path / "rotorjax-out"
+    # without the suite's NPROC=1: the demo's transients run side by side on XLA's default pool,
+    # as in a user's process
+    env = {k: v for k, v in os.environ.items() if k != "NPROC"}
     run = subprocess.run(
         [str(exe), "demo", "--quick", "--out", str(out)],
         capture_output=True,
         text=True,
         timeout=1500,
         cwd=tmp_path,
+        env=env,
     )
     assert run.returncode == 0, run.stderr[-3000:]
     assert "Traceback" not in run.stderr
@@ -88,3 +93,4 @@ def test_demo_quick_writes_every_promised_file(tmp_path):
     assert j["speed_over_omega_th"] > sup["verdict"]["omega_jump_over_omega_th"]
     assert j["ended_by"] == "rub" or j["final_amplitude_c"] > 2 * j["start_amplitude_c"], j
     assert "hard" in printed and "Ω_fold" in printed and "Ω_jump" in printed
+    assert all(r["wall_s"] > 0 for case in cases.values() for r in case["runs"])

@@ -625,8 +625,9 @@ def run(args) -> int:
     # 2. The two cases: the global verdict (the branch of cycles by harmonic balance), then
     # transients that check it.
     # Each transient is one compiled program that runs without the GIL: they run side by side,
-    # one per core, while the second case's branch is continued. The subcritical case goes
-    # first: its start outside the unstable cycle grows to a large whirl, the longest run.
+    # one per core, while the second case's branch is continued (simulate issues no warnings, so
+    # the warnings that branch records are its own). The subcritical case goes first: its start
+    # outside the unstable cycle grows to a large whirl, the longest run.
     i_sup, i_sub = len(g_all) - 2, len(g_all) - 1
     cases, sims, branches = {}, {}, {}
     t0 = time.perf_counter()
@@ -663,7 +664,11 @@ def run(args) -> int:
                 return 1
             cases[name], sims[name], branches[name] = case, runs, case.pop("_verdict")
         for name, futures in sims.items():
-            sims[name] = [f.result() for f in futures]
+            try:
+                sims[name] = [f.result() for f in futures]
+            except ValueError as e:
+                print(f"rotorjax demo: error: the {name} case's transients: {e}", file=sys.stderr)
+                return 1
             _finish_case(cases[name], sims[name])
     t_sim = time.perf_counter() - t0
     cases = {name: cases[name] for name in ("supercritical", "subcritical")}

@@ -48,7 +48,9 @@ from ._steps import STEP_CONTROL, StepControl
 class CycleAnalysis(eqx.Module):
     """What `hb_arclength` measures at its solution: the truncation error (as
     `truncation_error`), and the Floquet multipliers and monodromy (scaled units) by the Magnus
-    integral of the state Jacobian sampled at the AFT times."""
+    integral of the state Jacobian sampled at the AFT times. The samples are Newton's aux, which
+    carries no derivative: `harmonic_balance(floquet="magnus")` gives multipliers to
+    differentiate."""
 
     truncation_error: jax.Array
     multipliers: jax.Array
