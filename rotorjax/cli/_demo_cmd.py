@@ -443,8 +443,12 @@ def _case_figure(name, case, runs, bearing):
         )
         axes[0].set_title(
             f"{head}: Ω_fold = {v['omega_fold_over_omega_th'] or math.nan:.4f} Ω_th\n"
-            f"Ω = {case['simulated_speed_over_omega_th']:.4f} Ω_th: started inside (0.7×) and "
-            f"outside (1.4×) the unstable cycle ({case['hb_amplitude_c']:.3f} c_b)",
+            + wrap(
+                f"Ω = {case['simulated_speed_over_omega_th']:.4f} Ω_th: started inside "
+                f"({SUB_STARTS[0]:g}×) and outside ({SUB_STARTS[1]:g}×) the unstable cycle "
+                f"({case['hb_amplitude_c']:.3f} c_b)",
+                70,
+            ),
             fontsize=9,
         )
     if jump:
@@ -463,8 +467,12 @@ def _case_figure(name, case, runs, bearing):
             else f"no large stable cycle on the branch ({v['branch_stop']})"
         )
         axes[1].set_title(
-            f"just above Ω_jump = {v['omega_jump_over_omega_th']:.4f} Ω_th: Ω = "
-            f"{r['speed_over_omega_th']:.4f} Ω_th, {run_words(r)}\n{wrap(target, 80)}",
+            wrap(
+                f"just above Ω_jump = {v['omega_jump_over_omega_th']:.4f} Ω_th: Ω = "
+                f"{r['speed_over_omega_th']:.4f} Ω_th, {run_words(r)}",
+                80,
+            )
+            + f"\n{wrap(target, 80)}",
             fontsize=9,
         )
     return fig
