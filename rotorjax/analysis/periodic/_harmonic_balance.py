@@ -259,17 +259,16 @@ def hb_solve(problem, omega, C0, w0, C_ref, omega_ref, cfg: HBConfig):
     )
     y = sol.value
     res = jnp.max(jnp.abs(G(y, None)))
-    ok = _converged(sol, y, res, cfg)
+    ok = _converged(y, res, cfg)
     C, w = _unpack(y, H, n)
     return C, w, ok, res, sol.stats["num_steps"]
 
 
-def _converged(sol, y, res, cfg):
+def _converged(y, res, cfg):
     """The equations met to `newton_tol` at the returned point (largest entry of the residual),
     whatever Newton's own verdict: its stopping test is on the step (`HBConfig.newton`), and an
     ill-conditioned Jacobian (cond ~ 1e6 near a fold) lets the steps dither after the residual
     has reached round-off. The equations, not the step, define the orbit."""
-    del sol
     return (res <= cfg.newton_tol) & jnp.all(jnp.isfinite(y))
 
 
@@ -550,27 +549,21 @@ def orbit_from_coefficients(
     err = float("nan")
     if floquet is not None and bool(ok) and finite and size >= COLLAPSE_AMPLITUDE and max_rub < 1.0:
         om = jnp.asarray(omega, C.dtype)
-        if analysis is not None and floquet == "magnus":
+        wj, rj = jnp.asarray(w), jnp.asarray(omega_ref)
+        if analysis is not None and floquet == "magnus":  # measured by the corrector
             err = float(analysis.truncation_error)
-        else:
-            err = float(
-                truncation_error(problem, C, jnp.asarray(w), om, jnp.asarray(omega_ref), hb.n_time)
-            )
-        if analysis is not None and floquet == "magnus":
             mult, M = analysis.multipliers, analysis.monodromy
-        elif floquet == "monodromy":
-            u0 = qs[:1] / problem.scale  # the orbit at τ = 0 (scaled)
-            M, *_ = _analyse(problem, u0, jnp.asarray(T), om, flow_cfg, 2)
-            mult = jnp.asarray(np.linalg.eigvals(np.asarray(M)))
-            stats = dict(stats, flow_evaluations=stats.get("flow_evaluations", 0) + 1)
-        elif floquet == "magnus":
-            mult, M = _magnus_multipliers(
-                problem, C, jnp.asarray(w), om, jnp.asarray(omega_ref), hb.n_time
-            )
         else:
-            mult = _hill_multipliers(
-                problem, C, jnp.asarray(w), om, jnp.asarray(omega_ref), hb.n_time
-            )
+            err = float(truncation_error(problem, C, wj, om, rj, hb.n_time))
+            if floquet == "monodromy":
+                u0 = qs[:1] / problem.scale  # the orbit at τ = 0 (scaled)
+                M, *_ = _analyse(problem, u0, jnp.asarray(T), om, flow_cfg, 2)
+                mult = jnp.asarray(np.linalg.eigvals(np.asarray(M)))
+                stats = dict(stats, flow_evaluations=stats.get("flow_evaluations", 0) + 1)
+            elif floquet == "magnus":
+                mult, M = _magnus_multipliers(problem, C, wj, om, rj, hb.n_time)
+            else:
+                mult = _hill_multipliers(problem, C, wj, om, rj, hb.n_time)
         if floquet in ("monodromy", "magnus"):  # the monodromy (scaled) in SI units
             s = np.asarray(problem.scale)
             M_si = jnp.asarray(s[:, None] * np.asarray(M) / s[None, :])

@@ -78,14 +78,19 @@ def hb_arclength(problem, Z_pred, tangent, C_prev, ref, cfg: HBConfig):
     H = cfg.n_harmonics
     n = C_prev.shape[1]
 
-    def G(z, args):
+    def unpack(z):
         C, w = _unpack(z, H, n)
-        om = omega_ref + z[-1] * omega_scale
-        F, J = _aft_sampled(C, problem, om, n_time=cfg.n_time)
-        r = w * derivative(C) - F / whirl_ref
+        return C, w, omega_ref + z[-1] * omega_scale
+
+    def equations(z, C, r):
+        """The balance r, the phase against C_prev and the arclength, as one vector."""
         arc = jnp.sum((z - Z_pred) * tangent)
-        eqs = jnp.concatenate([r.reshape(-1), _phase(C - C_prev, C_prev)[None], arc[None]])
-        return eqs, J
+        return jnp.concatenate([r.reshape(-1), _phase(C - C_prev, C_prev)[None], arc[None]])
+
+    def G(z, args):
+        C, w, om = unpack(z)
+        F, J = _aft_sampled(C, problem, om, n_time=cfg.n_time)
+        return equations(z, C, w * derivative(C) - F / whirl_ref), J
 
     sol = optx.root_find(
         G,
@@ -96,13 +101,10 @@ def hb_arclength(problem, Z_pred, tangent, C_prev, ref, cfg: HBConfig):
         throw=False,
     )
     z = sol.value
-    C, w = _unpack(z, H, n)
-    om = omega_ref + z[-1] * omega_scale
+    C, w, om = unpack(z)
     r, trunc = balance_and_truncation(problem, C, w, om, whirl_ref, cfg.n_time)
-    arc = jnp.sum((z - Z_pred) * tangent)
-    res = jnp.max(jnp.abs(jnp.concatenate([r.reshape(-1), _phase(C - C_prev, C_prev)[None]])))
-    res = jnp.maximum(res, jnp.abs(arc))
-    ok = _converged(sol, z, res, cfg)
+    res = jnp.max(jnp.abs(equations(z, C, r)))
+    ok = _converged(z, res, cfg)
     Phi = magnus_monodromy(sol.aux, 2 * jnp.pi / (w * whirl_ref))
     analysis = CycleAnalysis(trunc, jnp.linalg.eigvals(Phi), Phi)
     return z, ok, res, sol.stats["num_steps"], analysis
