@@ -22,7 +22,6 @@ import dataclasses
 
 import equinox as eqx
 import jax
-import optimistix as optx
 
 
 @contextlib.contextmanager
@@ -75,6 +74,8 @@ def implicit_root(fn, y, args, linear_solver):
     a solve. `fn` must be closure-converted (`eqx.filter_closure_convert`).
 
     **Returns:** the root, equal to `y` in value."""
+    import optimistix as optx  # here, not at the top: `rotorjax._programs` imports this module
+
     adjoint = optx.ImplicitAdjoint(linear_solver=linear_solver)
     root, _ = adjoint.apply(_given_root, _root_residual, (fn, y, args), frozenset())
     return root

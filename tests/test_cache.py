@@ -30,7 +30,9 @@ from rotorjax.cli import main
 status = main(sys.argv[1:])
 refused = [l for l in log.getvalue().splitlines() if "because it uses host callbacks" in l]
 from rotorjax import _programs
-print(json.dumps(dict(status=status, events=events, refused=refused, programs=_programs.STATS)))
+solvers = sorted(m for m in ("optimistix", "lineax", "diffrax") if m in sys.modules)
+print(json.dumps(dict(status=status, events=events, refused=refused, programs=_programs.STATS,
+                      solvers=solvers)))
 """
 
 
@@ -59,7 +61,8 @@ MISSES = "/jax/compilation_cache/cache_misses"
 def test_second_process_compiles_nothing(tmp_path):
     """`rotorjax bearing` twice: the first process fills the cache, the second loads every
     program from it (no cache miss, so no XLA compilation; the static solve's traced program from
-    the store, so no tracing either) and prints the same answer."""
+    the store, so no tracing either) and prints the same answer. The second imports no solver
+    library: a stored program runs without optimistix or lineax (0.2 s of a warm run)."""
     cache = tmp_path / "cache"
     argv = ["bearing", "--json"]
     first = _cli(argv, cache)
@@ -75,6 +78,8 @@ def test_second_process_compiles_nothing(tmp_path):
     assert second["events"].get(MISSES, 0) == 0
     assert second["programs"]["loaded"] == first["programs"]["exported"]
     assert second["programs"]["exported"] == 0
+    assert "optimistix" in first["solvers"]  # the traced solve needs it; the loaded one not
+    assert second["solvers"] == []
     # The second loads what it runs; it runs no more programs than the first (fewer: the first
     # also ran the small programs that tracing the static solve evaluates).
     assert 0 < second["events"][HITS] <= first["events"].get(HITS, 0) + first["events"][MISSES]

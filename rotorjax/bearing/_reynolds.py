@@ -23,7 +23,6 @@ from __future__ import annotations
 import functools
 
 import jax.numpy as jnp
-import lineax as lx
 import numpy as np
 
 from ._tridiagonal import (
@@ -136,6 +135,8 @@ def solve_separable(
 def solve_reference(h3_node, h3_half, rhs, dtheta, k2, n_axial, *, periodic, half=False):
     """The same discrete problem as `solve_separable`, assembled as one dense 2-D operator and solved
     with lineax (LU). Same arguments and return."""
+    import lineax as lx  # the reference only: the films themselves never need lineax
+
     sub, sup, diag = _theta_coefficients(h3_half, dtheta, periodic)
     h3u, r = unknown_nodes(h3_node, rhs, periodic)
     m = h3u.shape[0]

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from functools import partial
+from typing import TYPE_CHECKING
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
-import optimistix as optx
 from jaxtyping import Array, Float
 
 from .. import _programs, _validation as v
@@ -15,6 +15,12 @@ from .._results import EquilibriumError, Status
 from ._base import AbstractBearing, Scalar, eccentricity, film_bearing, without_shell_check
 from ._fdm import AbstractReynoldsBearing, PressureField
 from ._performance import film_performance
+
+if TYPE_CHECKING:
+    import optimistix as optx
+
+# optimistix is imported where a solve is traced, not here: a call served by a stored program
+# (`rotorjax._programs`) then never imports it, which is 0.18 s of a warm `rotorjax bearing`.
 
 
 class DynamicCoefficients(eqx.Module):
@@ -176,8 +182,6 @@ def static_solution(
         w, xp = v.host(load)
         wvec = v.check("load", load, ~(xp.linalg.norm(w) > 0), "the load vector must be non-zero")
     omega = v.positive("omega", v.asarray(omega, wvec.dtype))
-    if solver is None:
-        solver = optx.LevenbergMarquardt(rtol=1e-12, atol=1e-12)
     out, ok = bearing._static_result(wvec, omega, solver, max_steps)
     if throw:
         x = v.check(
@@ -204,8 +208,19 @@ def ocvirk_start(bearing, wvec, omega):
     return jnp.clip(_ocvirk_guess(load_par), 0.05, 0.8)
 
 
+def default_solver():
+    """The static solves' least-squares solver: Levenberg–Marquardt, rtol = atol = 1e-12."""
+    import optimistix as optx
+
+    return optx.LevenbergMarquardt(rtol=1e-12, atol=1e-12)
+
+
 def _static_position(bearing, wvec, omega, solver, max_steps):
-    """The root find alone: journal position in units of c_b, residual and success flag."""
+    """The root find alone: journal position in units of c_b, residual and success flag
+    (`solver` None: `default_solver()`)."""
+    import optimistix as optx
+
+    solver = default_solver() if solver is None else solver
     c = bearing.clearance
     r_safe = _feasible_radius(bearing)
 
@@ -244,8 +259,7 @@ def static_position(bearing: AbstractBearing, load, omega, *, max_steps: int = 1
 def film_static_position(bearing: AbstractBearing, load, omega, *, max_steps: int = 128):
     """`static_position` of a fluid film: F(x, y) = −W by Levenberg–Marquardt inside the
     clearance, from the short-bearing (Ocvirk) guess."""
-    solver = optx.LevenbergMarquardt(rtol=1e-12, atol=1e-12)
-    e, _, _, ok = _static_position(bearing, jnp.asarray(load), omega, solver, max_steps)
+    e, _, _, ok = _static_position(bearing, jnp.asarray(load), omega, None, max_steps)
     return e[0] * bearing.clearance, e[1] * bearing.clearance, ok
 
 

@@ -38,7 +38,6 @@ import functools
 import equinox as eqx
 import jax
 import jax.numpy as jnp
-import lineax as lx
 import numpy as np
 
 from ._reynolds import _theta_coefficients, unknown_nodes, with_edges
@@ -202,6 +201,8 @@ def _dense(blocks):
 
 
 def _dense_solve(blocks, b):
+    import lineax as lx  # the reference kernel only (the films never need lineax)
+
     m, n = blocks.lower.shape
     op = lx.MatrixLinearOperator(_dense(blocks))
     return lx.linear_solve(op, b.reshape(-1), lx.LU()).value.reshape(m, n)

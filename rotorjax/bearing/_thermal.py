@@ -24,7 +24,6 @@ import math
 
 import equinox as eqx
 import jax.numpy as jnp
-import optimistix as optx
 
 from .. import _validation as v
 from .._results import EquilibriumError, Status
@@ -143,6 +142,10 @@ def thermal_solution(
     """The static solution at the effective temperature (module docstring): `bearing` with its
     viscosity replaced by the lubricant's at T_eff. `supply_temperature` [°C], in `SUPPLY_RANGE`;
     `heat_fraction` κ in (0, 1]. **Raises** `EquilibriumError` when the temperature iteration does not converge."""
+    # optimistix here, not at the top: `rotorjax.bearing` imports this module, and a warm run
+    # of a stored static program needs no optimistix (`rotorjax.bearing._static`).
+    import optimistix as optx
+
     from ._static import static_solution
 
     t_in = v.as_float("supply_temperature", supply_temperature)

@@ -8,12 +8,11 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
-import optimistix as optx
 from jaxtyping import Array, Float
 
 from .. import _programs, _validation as v
 from ._base import without_shell_check
-from ._static import DynamicCoefficients, ocvirk_start, static_report
+from ._static import DynamicCoefficients, default_solver, ocvirk_start, static_report
 from ._tilting_pad import TiltingPadBearing, _radial_offset, _tangential_bounds
 
 _R_SAFE = 1.0
@@ -167,8 +166,11 @@ _TOL = 1e-8
 
 
 def _solve(bearing, wvec, omega, solver, max_steps):
-    """Newton from the bisected start; where it fails, `solver` (default Levenberg–Marquardt)
-    from the same start, accepted on its residual."""
+    """Newton from the bisected start; where it fails, `solver` (None: Levenberg–Marquardt,
+    `rotorjax.bearing._static.default_solver`) from the same start, accepted on its residual."""
+    import optimistix as optx
+
+    solver = default_solver() if solver is None else solver
     bearing = without_shell_check(bearing)  # every iterate keeps the films positive
     args = (bearing, wvec, omega)
     u0 = _start(bearing, wvec, omega)
@@ -187,8 +189,7 @@ def _solve(bearing, wvec, omega, solver, max_steps):
 
 @_programs.jit
 def _static_state(bearing, wvec, omega, max_steps):
-    solver = optx.LevenbergMarquardt(rtol=1e-12, atol=1e-12)
-    r, s, _, _, ok = _solve(bearing, wvec, omega, solver, max_steps)
+    r, s, _, _, ok = _solve(bearing, wvec, omega, None, max_steps)
     return r[0], r[1], s, ok
 
 
