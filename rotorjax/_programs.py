@@ -35,6 +35,7 @@ import os
 import pickle
 import re
 import tempfile
+import threading
 import types
 from pathlib import Path
 
@@ -47,6 +48,8 @@ _STORE: Path | None = None
 _MEMO: dict[str, object] = {}
 _UNSTORABLE = object()
 _ENV_KEY: bytes | None = None
+_ENTRY_LOCK = threading.Lock()
+_FIRST_USE: dict[str, threading.Lock] = {}
 STATS = {"loaded": 0, "exported": 0, "plain": 0}
 """Calls served by a loaded program, by a program exported in this process, and by plain
 `filter_jit` while a store is set (for tests and benchmarks)."""
@@ -166,17 +169,18 @@ def _write(path: Path, exported, skeleton) -> None:
         pass  # not kept: the next process exports it again
 
 
-def _entry(fn, key, dyn_leaves, dyn_def, static):
-    """`(callable on the flat array inputs, output skeleton)` for `key`: loaded from the store, or
-    exported now (and written); `_UNSTORABLE` when the program cannot be exported."""
-    entry = _MEMO.get(key)
-    if entry is not None:
-        return entry
+def _first_use_lock(key: str) -> threading.Lock:
+    with _ENTRY_LOCK:
+        return _FIRST_USE.setdefault(key, threading.Lock())
+
+
+def _new_entry(fn, key, dyn_leaves, dyn_def, static):
+    """`(callable on the flat array inputs, output skeleton, how)` for `key`: loaded from the
+    store, or exported now (and written); `_UNSTORABLE` when the program cannot be exported."""
     path = _STORE / f"{key}.rjprog"
     plain = _STORE / f"{key}.plain"
     entry = _UNSTORABLE
     if plain.is_file():  # an earlier process found it cannot be exported
-        _MEMO[key] = _UNSTORABLE
         return _UNSTORABLE
     if path.is_file():
         try:
@@ -188,7 +192,6 @@ def _entry(fn, key, dyn_leaves, dyn_def, static):
         try:
             exported, skeleton = _export(fn, dyn_leaves, dyn_def, static)
         except Exception:  # e.g. a program holding a host callback: run it plainly
-            _MEMO[key] = _UNSTORABLE
             try:
                 plain.parent.mkdir(parents=True, exist_ok=True)
                 plain.touch()
@@ -197,7 +200,6 @@ def _entry(fn, key, dyn_leaves, dyn_def, static):
             return _UNSTORABLE
         _write(path, exported, skeleton)
         entry = (jax.jit(exported.call), skeleton, "exported")
-    _MEMO[key] = entry
     return entry
 
 
@@ -214,18 +216,39 @@ def jit(fn):
         key = None
         if all(not isinstance(x, jax.core.Tracer) for x in dyn_leaves):
             key = _key(fn, args, kwargs)
-        entry = _UNSTORABLE if key is None else _entry(fn, key, dyn_leaves, dyn_def, static)
+        entry = _UNSTORABLE if key is None else _MEMO.get(key)
+        if entry is None:
+            # The first call of a program in this process finds it, compiles it and runs it
+            # under its key's lock: two threads starting the same program (the demo's
+            # transients) would otherwise each export it and compile it.
+            with _first_use_lock(key):
+                entry = _MEMO.get(key)
+                if entry is None:
+                    entry = _new_entry(fn, key, dyn_leaves, dyn_def, static)
+                    out_leaves = None if entry is _UNSTORABLE else _run(entry, dyn_leaves)
+                    _MEMO[key] = entry
+                    if out_leaves is not None:
+                        return _rebuild(entry, out_leaves)
         if entry is _UNSTORABLE:
             STATS["plain"] += 1
             return jitted(*args, **kwargs)
-        run, skeleton, how = entry
-        STATS[how] += 1
-        out_leaves = run(*dyn_leaves)
-        return jax.tree_util.tree_map(
-            lambda s: out_leaves[s.i] if isinstance(s, _Slot) else s,
-            skeleton,
-            is_leaf=lambda x: isinstance(x, _Slot),
-        )
+        return _rebuild(entry, _run(entry, dyn_leaves))
 
     call.plain = jitted
     return call
+
+
+def _run(entry, dyn_leaves):
+    run, _, how = entry
+    STATS[how] += 1
+    return run(*dyn_leaves)
+
+
+def _rebuild(entry, out_leaves):
+    """The output of a stored program's call: its flat arrays put back into the skeleton."""
+    _, skeleton, _ = entry
+    return jax.tree_util.tree_map(
+        lambda s: out_leaves[s.i] if isinstance(s, _Slot) else s,
+        skeleton,
+        is_leaf=lambda x: isinstance(x, _Slot),
+    )

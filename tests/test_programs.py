@@ -109,6 +109,51 @@ def test_export_load_and_key(store, short_system):
     assert len(list(path.glob("*.rjprog"))) == 2  # another dtype: another program
 
 
+def test_threads_starting_one_program_export_and_compile_it_once(store, short_system, monkeypatch):
+    """Four threads call the same program for the first time at once (as the demo's transients
+    do): one exports it and compiles it while the others wait on its key, then all four run it
+    and get the plain numbers. XLA compiles as often as for one thread alone."""
+    import threading
+
+    path, before = store
+    exports = []
+    real_export = _programs._export
+    monkeypatch.setattr(_programs, "_export", lambda *a: exports.append(1) or real_export(*a))
+    compiles = []
+    jax.monitoring.register_event_duration_secs_listener(
+        lambda name, *_, **__: compiles.append(name)
+        if name == "/jax/core/compile/backend_compile_duration"
+        else None
+    )
+    q = jnp.zeros(short_system.n_states)
+    speeds = [jnp.asarray(300.0 + 10 * i) for i in range(4)]
+    gate = threading.Barrier(4)
+    out = [None] * 4
+
+    def work(i):
+        gate.wait()
+        out[i] = np.asarray(_stability._jacobian_modes(short_system, q, speeds[i])[0])
+
+    n0 = len(compiles)
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    threaded = len(compiles) - n0
+    assert len(exports) == 1 and len(list(path.glob("*.rjprog"))) == 1
+    assert _counts(before) == {"loaded": 0, "exported": 4, "plain": 0}
+    for i in range(4):
+        ref = _stability._jacobian_modes.plain(short_system, q, speeds[i])[0]
+        np.testing.assert_array_equal(out[i], np.asarray(ref))
+    # the same program once more, from one thread, in a fresh store (another dtype: another key)
+    _programs.set_store(path / "again")
+    q32, w32 = q.astype(jnp.float32), speeds[0].astype(jnp.float32)
+    n0 = len(compiles)
+    _stability._jacobian_modes(short_system, q32, w32)
+    assert threaded == len(compiles) - n0 >= 1
+
+
 def test_untrusted_static_and_tracers_run_plainly(store, short_system):
     """A static input from outside the keyed packages (a function of this test module) cannot be
     keyed, and inputs traced by jit or vmap are not concrete: both run as plain filter_jit, with
