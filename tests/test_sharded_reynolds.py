@@ -17,6 +17,7 @@ import sys
 import numpy as np
 import pytest
 
+from rotorjax._xla import FAST_COMPILE_FLAGS
 from rotorjax.analysis._threshold import FOUND, NO_CROSSING
 
 _SCRIPT = r"""
@@ -85,7 +86,9 @@ _SCRIPT = f"FIELDS = {FIELDS!r}\n" + _SCRIPT
 )
 def test_sharded_reynolds_sweep_equals_one_device(n_devices, n_points, threads, chunk, impossible):
     env = {k: v for k, v in os.environ.items() if k not in ("NPROC", "XLA_FLAGS")}
-    env["XLA_FLAGS"] = f"--xla_force_host_platform_device_count={n_devices}"
+    # The forced devices, and the suite's fast-compile flags (LLVM's passes: the threading, which
+    # this test is about, is XLA's default whatever they say).
+    env["XLA_FLAGS"] = f"--xla_force_host_platform_device_count={n_devices} {FAST_COMPILE_FLAGS}"
     run = subprocess.run(
         [sys.executable, "-c", _SCRIPT, str(n_points), threads, chunk, str(impossible)],
         env=env,
