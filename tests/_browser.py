@@ -12,7 +12,9 @@ import contextlib
 import functools
 import http.server
 import json
+import os
 import shutil
+import signal
 import socket
 import subprocess
 import threading
@@ -50,7 +52,11 @@ def serve(directory: Path):
 
 @contextlib.contextmanager
 def browser(binary: str):
-    """A headless Chromium with its DevTools endpoint: **yields** the endpoint's base URL."""
+    """A headless Chromium with its DevTools endpoint: **yields** the endpoint's base URL.
+
+    It runs in a process group of its own, ended as a whole on exit: Debian's
+    `chromium-headless-shell` is a shell script that starts the browser as its child, so ending
+    the script alone would leave the browser running after the suite."""
     port = _free_port()
     proc = subprocess.Popen(
         [
@@ -65,6 +71,7 @@ def browser(binary: str):
         ],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
+        start_new_session=True,
     )
     base = f"http://127.0.0.1:{port}"
     try:
@@ -78,11 +85,24 @@ def browser(binary: str):
             raise RuntimeError(f"{binary} did not open its DevTools port")
         yield base
     finally:
-        proc.terminate()
-        with contextlib.suppress(subprocess.TimeoutExpired):
-            proc.wait(timeout=10)
-        if proc.poll() is None:
-            proc.kill()
+        _end_group(proc)
+
+
+def _end_group(proc: subprocess.Popen) -> None:
+    """SIGTERM to `proc`'s process group, then SIGKILL to whatever of it is left after 10 s."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGTERM)
+    with contextlib.suppress(subprocess.TimeoutExpired):
+        proc.wait(timeout=10)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(proc.pid, 0)  # anyone left in the group?
+        except ProcessLookupError:
+            return
+        time.sleep(0.1)
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGKILL)
 
 
 _PROBE = """(() => {
