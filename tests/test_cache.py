@@ -62,7 +62,7 @@ def test_second_process_compiles_nothing(tmp_path):
     """`rotorjax bearing` twice: the first process fills the cache, the second loads every
     program from it (no cache miss, so no XLA compilation; the static solve's traced program from
     the store, so no tracing either) and prints the same answer. The second imports no solver
-    library: a stored program runs without optimistix or lineax (0.2 s of a warm run)."""
+    library: a stored program runs without optimistix or lineax (about 0.2 s of imports)."""
     cache = tmp_path / "cache"
     argv = ["bearing", "--json"]
     first = _cli(argv, cache)

@@ -121,9 +121,9 @@ def test_threads_starting_one_program_export_and_compile_it_once(store, short_sy
     monkeypatch.setattr(_programs, "_export", lambda *a: exports.append(1) or real_export(*a))
     compiles = []
     jax.monitoring.register_event_duration_secs_listener(
-        lambda name, *_, **__: compiles.append(name)
-        if name == "/jax/core/compile/backend_compile_duration"
-        else None
+        lambda name, *_, **__: (
+            compiles.append(name) if name == "/jax/core/compile/backend_compile_duration" else None
+        )
     )
     q = jnp.zeros(short_system.n_states)
     speeds = [jnp.asarray(300.0 + 10 * i) for i in range(4)]

@@ -20,7 +20,8 @@ if TYPE_CHECKING:
     import optimistix as optx
 
 # optimistix is imported where a solve is traced, not here: a call served by a stored program
-# (`rotorjax._programs`) then never imports it, which is 0.18 s of a warm `rotorjax bearing`.
+# (`rotorjax._programs`) then never imports it (about 0.18 s of imports in a warm
+# `rotorjax bearing`).
 
 
 class DynamicCoefficients(eqx.Module):
