@@ -221,10 +221,11 @@ def test_equilibrium_converges_at_a_moderate_speed(k):
     assert np.all((ecc > 0) & (ecc < 1)), ecc
 
 
-# On small CPU hosts, XLA's concurrent thunk execution can deadlock when two bearings' batched
-# tridiagonal solves (jaxlib's LAPACK gtsv kernel, which itself waits on the intra-op pool) run at
-# once inside the threshold scan; these flags avoid it. The check therefore runs in a subprocess
-# with its own XLA_FLAGS and a timeout, so a hang fails the test instead of stalling the suite.
+# The threshold scan of a generator class runs in a subprocess with a timeout, so a stall fails
+# the test instead of stalling the suite. It once deadlocked here: two bearings' batched
+# tridiagonal solves in jaxlib's LAPACK gtsv kernel (which waits on the intra-op pool) at once.
+# The films now use the pure-JAX kernel (rotorjax/bearing/_tridiagonal.py); the subprocess keeps
+# the suite's serial XLA scheduling flags.
 _THRESHOLD_SCRIPT = """
 import json, jax
 jax.config.update("jax_enable_x64", True)
