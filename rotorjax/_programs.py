@@ -225,8 +225,10 @@ def jit(fn):
                 entry = _MEMO.get(key)
                 if entry is None:
                     entry = _new_entry(fn, key, dyn_leaves, dyn_def, static)
-                    out_leaves = None if entry is _UNSTORABLE else _run(entry, dyn_leaves)
-                    _MEMO[key] = entry
+                    try:
+                        out_leaves = None if entry is _UNSTORABLE else _run(entry, dyn_leaves)
+                    finally:  # kept even if the first run raises: later calls do not export again
+                        _MEMO[key] = entry
                     if out_leaves is not None:
                         return _rebuild(entry, out_leaves)
         if entry is _UNSTORABLE:
