@@ -109,7 +109,9 @@ def test_export_load_and_key(store, short_system):
     assert len(list(path.glob("*.rjprog"))) == 2  # another dtype: another program
 
 
-def test_threads_starting_one_program_export_and_compile_it_once(store, short_system, monkeypatch):
+def test_threads_starting_one_program_export_and_compile_it_once(
+    store, short_system, monkeypatch, request
+):
     """Four threads call the same program for the first time at once (as the demo's transients
     do): one exports it and compiles it while the others wait on its key, then all four run it
     and get the plain numbers. XLA compiles as often as for one thread alone."""
@@ -118,13 +120,15 @@ def test_threads_starting_one_program_export_and_compile_it_once(store, short_sy
     path, before = store
     exports = []
     real_export = _programs._export
-    monkeypatch.setattr(_programs, "_export", lambda *a: exports.append(1) or real_export(*a))
     compiles = []
-    jax.monitoring.register_event_duration_secs_listener(
-        lambda name, *_, **__: (
-            compiles.append(name) if name == "/jax/core/compile/backend_compile_duration" else None
-        )
-    )
+
+    def count(name, *_, **__):
+        if name == "/jax/core/compile/backend_compile_duration":
+            compiles.append(name)
+
+    jax.monitoring.register_event_duration_secs_listener(count)
+    request.addfinalizer(lambda: jax.monitoring.unregister_event_duration_listener(count))
+    monkeypatch.setattr(_programs, "_export", lambda *a: exports.append(1) or real_export(*a))
     q = jnp.zeros(short_system.n_states)
     speeds = [jnp.asarray(300.0 + 10 * i) for i in range(4)]
     gate = threading.Barrier(4)

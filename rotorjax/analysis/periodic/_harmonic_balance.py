@@ -548,12 +548,12 @@ def orbit_from_coefficients(
     mult = jnp.full((n,), jnp.nan + 0j)
     err = float("nan")
     if floquet is not None and bool(ok) and finite and size >= COLLAPSE_AMPLITUDE and max_rub < 1.0:
-        om = jnp.asarray(omega, C.dtype)
-        wj, rj = jnp.asarray(w), jnp.asarray(omega_ref)
-        if analysis is not None and floquet == "magnus":  # measured by the corrector
+        if analysis is not None and floquet == "magnus":  # the corrector's CycleAnalysis
             err = float(analysis.truncation_error)
             mult, M = analysis.multipliers, analysis.monodromy
         else:
+            om = jnp.asarray(omega, C.dtype)
+            wj, rj = jnp.asarray(w), jnp.asarray(omega_ref)
             err = float(truncation_error(problem, C, wj, om, rj, hb.n_time))
             if floquet == "monodromy":
                 u0 = qs[:1] / problem.scale  # the orbit at τ = 0 (scaled)
