@@ -228,24 +228,62 @@ def test_cavitation_integral_second_derivative_1d():
     assert abs(clip_ratio - 1) > 0.5, clip_ratio  # the node-wise clip is wrong by a factor ~10
 
 
+def test_cavitation_integral_is_the_positive_part_of_the_reconstruction():
+    """On fields with a peak or a dip about a cell wide (where the quadratic start's smaller root
+    can fall outside its cell) the crossings are the cubic's roots inside the cells, and the
+    integral equals a dense quadrature of max(p(u), 0)·w(u) over each cell (10⁵ midpoints)."""
+    from rotorjax.bearing._cavitation import _cells, _coefficients
+
+    fields = jnp.asarray(
+        [
+            [1.6, 1.05, -0.15, 0.65, 1.4],
+            [0.9, 1.05, -0.15, 0.65, 0.1],
+            [-1.0, 0.1, -0.1, -1.0, -0.5],
+        ]
+    )
+    w = jnp.asarray([0.3, 1.0, -0.5, 2.0, 0.7])
+    a, b, m0, m1, u0, u1 = _cells(fields, False)
+    c = _coefficients(a, b, m0, m1)
+    cubic = lambda u: c[0] + u * (c[1] + u * (c[2] + u * c[3]))
+    crossing = (fields[:, :-1] > 0) ^ (fields[:, 1:] > 0)
+    u = jnp.where(fields[:, :-1] > 0, u1, u0)[crossing]  # the wetted part's moving end
+    assert np.all((np.asarray(u) > 0) & (np.asarray(u) < 1)), u
+    assert float(jnp.max(jnp.abs(cubic(jnp.where(fields[:, :-1] > 0, u1, u0))[crossing]))) < 1e-14
+    um = (np.arange(100_000) + 0.5) / 100_000
+    cu = [np.asarray(x)[..., None] for x in c]
+    pu = cu[0] + um * (cu[1] + um * (cu[2] + um * cu[3]))
+    wu = np.asarray(w[:-1])[:, None] + um * np.asarray(w[1:] - w[:-1])[:, None]
+    dense = np.sum(np.maximum(pu, 0.0) * wu, axis=-1).sum(axis=-1) / um.size * 0.1
+    (got,) = positive_part_integral(fields, 0.1, (w,))
+    np.testing.assert_allclose(np.asarray(got), dense, rtol=1e-9)
+
+
 @pytest.mark.slow  # ~52 s on a 2-core host (the quick loop stays short)
-def test_cavitation_integral_rule_equals_autodiff_of_the_formula():
+@pytest.mark.parametrize("double_roots", [False, True])
+def test_cavitation_integral_rule_equals_autodiff_of_the_formula(double_roots):
     """The positive-part integral's tangent rule (one weight per node) against forward- and
     reverse-mode autodiff through the formula itself, to third order, on a film with wet, dry
-    and crossing cells; and with a traced θ step and weights (the rule's fallback path)."""
+    and crossing cells; and with a traced θ step and weights (the rule's fallback path). With
+    `double_roots` (quadratic crossing cells) on a field ≥ 0 with exact zeros, as Swift–Stieber's."""
     from rotorjax.bearing._cavitation import _integral
 
     rng = np.random.default_rng(0)
     th = np.linspace(0, 2 * np.pi, 41)
     p0 = jnp.asarray(np.sin(th - 0.3)[None, :] + 0.1 * rng.normal(size=(3, 41)))
+    if double_roots:  # p ~ (θ − θ_c)² at the zeros, θ_c at three points within a cell
+        s = np.sin(th[None, :] - np.array([[0.3], [0.37], [0.45]]))
+        p0 = jnp.asarray(np.where(s > 0, s**2 * (1.0 + 0.1 * rng.normal(size=s.shape)), 0.0))
     dth = jnp.asarray(th[1] - th[0])
     ws = (jnp.cos(jnp.asarray(th)), jnp.sin(jnp.asarray(th)))
-    rule = lambda p: jnp.stack(positive_part_integral(p, dth, ws))
-    plain = lambda p: jnp.stack(_integral(p, dth, ws))
+    kw = dict(double_roots=double_roots)
+    rule = lambda p: jnp.stack(positive_part_integral(p, dth, ws, **kw))
+    plain = lambda p: jnp.stack(_integral(p, dth, ws, **kw))
     assert np.array_equal(rule(p0), plain(p0))
     for d in (jax.jacfwd, jax.jacrev):
         np.testing.assert_allclose(d(rule)(p0), d(plain)(p0), rtol=0, atol=1e-14)
     v = jnp.asarray(rng.normal(size=p0.shape))
+    if double_roots:  # a Swift–Stieber tangent vanishes on the ruptured set
+        v = jnp.where(p0 > 0, v, 0.0)
     fr, fp = rule, plain
     for _ in range(3):
         fr = (lambda f: lambda p: jax.jvp(f, (p,), (v,))[1])(fr)
@@ -253,8 +291,8 @@ def test_cavitation_integral_rule_equals_autodiff_of_the_formula():
         ref = fp(p0)
         np.testing.assert_allclose(fr(p0), ref, rtol=0, atol=1e-13 * np.abs(ref).max())
     # tangents in the grid and the weights
-    g = lambda s: jnp.stack(positive_part_integral(p0, s * dth, (s * ws[0], ws[1])))
-    gp = lambda s: jnp.stack(_integral(p0, s * dth, (s * ws[0], ws[1])))
+    g = lambda s: jnp.stack(positive_part_integral(p0, s * dth, (s * ws[0], ws[1]), **kw))
+    gp = lambda s: jnp.stack(_integral(p0, s * dth, (s * ws[0], ws[1]), **kw))
     np.testing.assert_allclose(jax.jacfwd(g)(1.3), jax.jacfwd(gp)(1.3), rtol=0, atol=1e-14)
 
 
@@ -288,6 +326,39 @@ def test_second_and_third_derivatives_converge_to_short_bearing(derivative_fns):
         e3.append(abs(float(d3(b, 0.2)) / r3 - 1))
     assert e2[-1] < 0.015 and e3[-1] < 0.015, (e2, e3)
     assert e3[-1] < e3[0] and e2[-1] <= e2[0] + 1e-3, (e2, e3)
+
+
+@pytest.mark.slow  # ~15 s on a 2-core host: one compile per grid
+def test_third_derivative_in_the_squeeze_direction_at_high_eccentricity():
+    """d³F/dε̇_x³ at ε = 0.8 (L/D = 0.02) against ShortBearing's, on five circumferential grids.
+    The pressure is linear in the squeeze velocity, so this derivative is all film-boundary terms
+    (p_θθ at the crossing among them), on a steep film. A reconstruction with one curvature per
+    cell gave ratios from 0.77 to 1.20 on these grids (the crossing moving across nodes); the
+    spline-segment cubic gives 0.954–1.004, or 0.97–1.02 divided by the L/D factor of the lower
+    derivatives (0.983, checked too). Tolerance: that divided ratio within 4% on every grid, and
+    within 1% on the finest."""
+    L = DERIV_LD * 2 * R
+    z0 = jnp.array([0.48, -0.64, 0.0, 0.0])  # ε = 0.8
+
+    def derivatives(b):
+        f = lambda t: dimless_force(b, z0 + t * jnp.array([0.0, 0.0, 1.0, 0.0]))
+        d1 = lambda t: jax.jvp(f, (t,), (1.0,))[1]
+        d2 = lambda t: jax.jvp(d1, (t,), (1.0,))[1]
+        d3 = lambda t: jax.jvp(d2, (t,), (1.0,))[1]
+        t = jnp.asarray(0.0)
+        return np.asarray(jax.jit(d1)(t)), np.asarray(jax.jit(d3)(t))
+
+    s1, s3 = derivatives(B.ShortBearing(radius=R, length=L, clearance=C, viscosity=MU))
+    ratios = []
+    for n in [64, 72, 80, 96, 256]:
+        b = B.PlainBearing(radius=R, length=L, clearance=C, viscosity=MU, grid=(8, n))
+        f1, f3 = derivatives(b)
+        factor = f1 / s1  # the finite L/D's own error, the same in the first derivative
+        np.testing.assert_allclose(factor, 0.983, atol=0.002)
+        ratios.append(f3 / s3 / factor)
+    ratios = np.array(ratios)
+    assert np.max(np.abs(ratios - 1)) < 0.04, ratios
+    assert np.max(np.abs(ratios[-1] - 1)) < 0.01, ratios
 
 
 def test_tie_on_grid_line_is_symmetric():

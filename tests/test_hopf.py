@@ -68,7 +68,7 @@ def _omega_bar(h):
 
 @pytest.fixture(scope="module")
 def sup():
-    """Lemon bore, K̄ = 5, Γ = 0.1: supercritical (Ω̄_th ≈ 8.61, whirl ratio ≈ 0.101)."""
+    """Lemon bore, K̄ = 5, Γ = 0.1: supercritical (Ω̄_th ≈ 8.60, whirl ratio ≈ 0.101)."""
     return hopf(_lemon(5.0, 0.1), OMEGA_RANGE, n_scan=N_SCAN)
 
 
@@ -90,9 +90,11 @@ def short():
 
 
 def test_jeffcott_lemon_cases(sup, sub):
-    """Types, Ω̄_th and whirl ratios of the four reference cases; amplitude ∝ √δ."""
+    """Types, Ω̄_th and whirl ratios of the four reference cases; amplitude ∝ √δ. The figures are
+    this module's 8×32 grid's (regression values); on 32×128 the supercritical case has Ω̄_th 8.50,
+    whirl ratio 0.103, l1 −40.9 and 0.086 c_b at 1.01 Ω_th (16×64, 24×96: l1 −42.7, −41.3)."""
     assert bool(sup.supercritical) and not bool(sub.supercritical)
-    assert abs(_omega_bar(sup) - 8.61) < 0.01 and abs(float(sup.whirl_ratio) - 0.101) < 1e-3
+    assert abs(_omega_bar(sup) - 8.60) < 0.01 and abs(float(sup.whirl_ratio) - 0.101) < 1e-3
     assert abs(_omega_bar(sub) - 2.64) < 0.01 and abs(float(sub.whirl_ratio) - 0.286) < 1e-3
     assert float(sup.alpha_prime) > 0 and float(sub.alpha_prime) > 0
     for kbar, gamma, supercritical in [(5.0, 1.0, False), (5.0, 5.0, True)]:
@@ -104,7 +106,7 @@ def test_jeffcott_lemon_cases(sup, sub):
     a1 = float(sup.journal_amplitude(1.01 * w)) / c
     a4 = float(sup.journal_amplitude(1.04 * w)) / c
     print(f"\nsupercritical: journal semi-amplitude at 1.01 Ω_th = {a1:.4f} c_b")
-    assert abs(a1 - 0.095) < 0.001
+    assert abs(a1 - 0.074) < 0.001
     assert abs(a4 / a1 - 2.0) < 1e-12  # √(4δ)/√δ
     a_sub = float(sub.journal_amplitude(0.99 * sub.omega_th)) / c
     print(f"subcritical: unstable-cycle semi-amplitude at 0.99 Ω_th = {a_sub:.4f} c_b")
@@ -464,14 +466,16 @@ def _omega_for_amplitude(h, fraction):
 
 @pytest.mark.slow
 def test_supercritical_cycle_against_simulation(sup):
-    """Stable cycle at Ω = (1+δ)Ω_th, predicted amplitude 5% and 10% of c_b: start at 0.8× the
+    """Stable cycle at Ω = (1+δ)Ω_th, predicted amplitude 5% and 2.5% of c_b: start at 0.8× the
     predicted cycle and run 5 relaxation times 1/(2α′(Ω − Ω_th)); the settled amplitude is within
-    5% of the prediction at 5% c_b, the ratio → 1 as δ → 0, and the whirl frequency is within 1%
-    of ω0 (and much closer to the predicted 2π/T(Ω))."""
+    5% of the prediction at 2.5% c_b, the ratio → 1 as δ → 0, and the whirl frequency is within
+    1% of ω0 (and much closer to the predicted 2π/T(Ω)). On this 8×32 model the cycle branch
+    folds at δ ≈ 0.018 (its Ω_jump, test_harmonic_balance), where the normal form puts 9% c_b, and
+    at 5% c_b the branch is already ~8% above the normal form: hence the small amplitudes."""
     h = sup
     c = float(h.system.bearing.clearance)
     results = {}
-    for fraction in (0.10, 0.05):
+    for fraction in (0.05, 0.025):
         omega, delta = _omega_for_amplitude(h, fraction)
         rate = 2 * float(h.alpha_prime) * float(omega - h.omega_th)
         t_end = 5.0 / rate
@@ -501,10 +505,10 @@ def test_supercritical_cycle_against_simulation(sup):
         assert abs(ratios[-1] / ratios[-2] - 1) < 3e-3
         assert ratios[0] < 0.85  # it started inside and grew
         assert abs(wsim * T / (2 * np.pi) - 1) < 1e-3
-        if fraction == 0.05:
+        if fraction == 0.025:
             assert abs(final - 1) < 0.05
             assert abs(wsim / float(h.omega0) - 1) < 0.01
-    assert abs(results[0.05] - 1) < abs(results[0.10] - 1)
+    assert abs(results[0.025] - 1) < abs(results[0.05] - 1)
 
 
 @pytest.mark.slow

@@ -8,15 +8,32 @@ derivatives are wrong and do not converge: the moving film boundary θ₀ contri
 Here the positive part of a local reconstruction of p(θ) is integrated exactly, with its zero
 crossing located inside each cell.
 
-- **The reconstruction is quadratic in each cell,** p(u) = a + (b − a)u − s·u(1 − u) on u ∈ [0, 1],
-  through the two node values a, b, with the curvature s = (δ²p_j + δ²p_{j+1})/4 from the
-  neighbouring second differences. It is continuous at the nodes. A piecewise-*linear*
+- **The reconstruction is a cubic in each cell,** p(u) = a(1 − u) + b·u − u(1 − u)·[(2 − u)M₀ +
+  (1 + u)M₁]/6 on u ∈ [0, 1], the cubic spline segment through the two node values a, b whose
+  curvature p'' runs linearly from M₀ = δ²p_j to M₁ = δ²p_{j+1}, the second differences at its
+  nodes. It is continuous at the nodes, and so is its curvature (except beside the crossing cells
+  under `double_roots`, below). A piecewise-*linear*
   reconstruction gets second derivatives right but not third ones: the third derivative of
   ∫p⁺ contains g³·p_θθ/p_θ³ (g = ∂p/∂e at θ₀), and a linear interpolant has p_θθ = 0 inside every
   cell, so that term is lost at every grid size (d³F/de³ then stalls below the short-bearing
-  value; docs/design.md). The quadratic keeps it, and third derivatives converge.
+  value; docs/design.md). A quadratic with one curvature per cell (the mean of the two nodes')
+  keeps the term, but its p_θθ at θ₀ jumps as the crossing passes a node, and near a steep film
+  (the squeeze direction at ε = 0.8, where p_θθ changes fast across the crossing cell) its third
+  derivative scattered by ±20% from one grid to the next. The curvature that varies with the
+  crossing point brings that to ±3% and converges (docs/validation.md).
+- **The zero crossing** in a cell whose node values differ in sign starts from the quadratic's
+  root (with the cell's mean curvature, in closed form) and is polished by `NEWTON_POLISH` Newton
+  steps on the cubic, which converge from there to round-off; they are plain JAX, so the
+  crossing's derivatives are those of the converged root.
+- **Double roots** (`double_roots=True`: the Swift–Stieber field, ≥ 0 and meeting its rupture
+  line with p = ∂p/∂θ = 0): where the cubic's root is double, Newton converges only linearly and
+  the tangent rule's premise (the reconstruction vanishes at the crossing) fails by the leftover
+  residual (one Reynolds-condition static solve of the Lund–Thomsen table then stalled at
+  |F + W|/|W| = 6e-8). Cells with a crossing then take the quadratic with the cell's mean
+  curvature (M₀ = M₁), whose root is closed form; the wet cells keep the cubic, so a film that
+  does not rupture integrates the same under both conditions.
 - **The weights** (cos θ, sin θ) are interpolated linearly in each cell; the integral of
-  quadratic × linear over the wetted part [u0, u1] is done by Simpson's rule, which is exact there.
+  cubic × linear over the wetted part [u0, u1] is taken exactly from the moments ∫u^k du.
 - **Ties** (a node pressure exactly zero, as happens at h_min and h_max when the journal sits on a
   grid line) are classified with one strict predicate, `p > 0`, for both cells that share the node.
   The boundary term then lands in exactly one of the two cells, whichever way round-off falls, so
@@ -36,91 +53,145 @@ import jax.numpy as jnp
 from jax.custom_derivatives import SymbolicZero
 
 
-def _cell_curvature(p):
-    """s = (δ²p_j + δ²p_{j+1})/4 per cell, second differences copied outwards at the ends."""
+def _node_curvature(p):
+    """M_j = δ²p_j, the second difference at every node, copied outwards at the two ends."""
     d2 = p[..., 2:] - 2.0 * p[..., 1:-1] + p[..., :-2]
-    d2 = jnp.concatenate([d2[..., :1], d2, d2[..., -1:]], axis=-1)
-    return 0.25 * (d2[..., :-1] + d2[..., 1:])
+    return jnp.concatenate([d2[..., :1], d2, d2[..., -1:]], axis=-1)
 
 
-def _cells(p):
-    """Per cell of the reconstruction: the node values (a, b), the curvature s and the wetted part
-    [u0, u1] of u ∈ [0, 1] (u0 = u1 = 0 where the cell is dry)."""
+def _cell_curvatures(p, quadratic=None):
+    """(M0, M1) per cell: the second differences at its left and right nodes; in the cells of the
+    mask `quadratic`, their mean at both ends (the quadratic with the cell's mean curvature)."""
+    m = _node_curvature(p)
+    m0, m1 = m[..., :-1], m[..., 1:]
+    if quadratic is None:
+        return m0, m1
+    mean = 0.5 * (m0 + m1)
+    return jnp.where(quadratic, mean, m0), jnp.where(quadratic, mean, m1)
+
+
+def _crossing_cells(p):
+    """The cells whose two node values differ in sign (`p > 0` at one node only)."""
+    return (p[..., :-1] > 0) ^ (p[..., 1:] > 0)
+
+
+def _coefficients(a, b, m0, m1):
+    """p(u) = c0 + c1·u + c2·u² + c3·u³ on u ∈ [0, 1]: through a and b, with p''(u) running
+    linearly from M0 to M1 (the cubic spline segment with the nodes' second differences as its
+    curvatures)."""
+    return a, (b - a) - (2.0 * m0 + m1) / 6.0, 0.5 * m0, (m1 - m0) / 6.0
+
+
+NEWTON_POLISH = 4
+"""Newton steps on the cubic from the quadratic's root. That start is a small fraction of a cell
+from the cubic's root (its error in θ falls as h²) and Newton converges quadratically from there:
+the third step moves u by ≤ 2e-10 on the production films, the fourth leaves round-off."""
+
+
+def _cells(p, double_roots):
+    """Per cell of the reconstruction: the node values (a, b), the curvatures (M0, M1) and the
+    wetted part [u0, u1] of u ∈ [0, 1] (u0 = u1 = 0 where the cell is dry)."""
     a = p[..., :-1]
     b = p[..., 1:]
-    s = _cell_curvature(p)
     pa = a > 0
     pb = b > 0
     both = pa & pb
-    mixed = pa ^ pb
-    # Root of s·u² + (b − a − s)·u + a = 0 in [0, 1], in the cancellation-free form
-    # u = −2a/(B + sign(B)·√(B² − 4sa)); it reduces to a/(a − b) when s = 0.
+    mixed = _crossing_cells(p)
+    m0, m1 = _cell_curvatures(p, mixed if double_roots else None)
+    # The start: the root in [0, 1] of the quadratic with the cell's mean curvature s = (M0 +
+    # M1)/4, s·u² + B·u + a = 0 with B = b − a − s. In the cancellation-free form its roots are
+    # r1 = −2a/(B + sign(B)·√(B² − 4sa)) (a/(a − b) when s = 0) and r2 = a/(s·r1); a sign change
+    # puts exactly one in (0, 1), and r1, the smaller in magnitude, is it unless a peak or dip
+    # about a cell wide puts r1 below 0: the root nearer the cell is taken (r1 on a tie, as when a
+    # node is exactly 0 and both lie in [0, 1]).
+    s = 0.25 * (m0 + m1)
     big_b = b - a - s
     sgn = jnp.where(big_b >= 0, 1.0, -1.0)
     disc = jnp.maximum(big_b * big_b - 4.0 * s * a, 0.0)
     root = jnp.sqrt(jnp.where(mixed, disc, 1.0))
     den = jnp.where(mixed, big_b + sgn * root, 1.0)
-    ucross = jnp.clip(jnp.where(mixed, -2.0 * a / den, 0.0), 0.0, 1.0)
+    r1 = -2.0 * a / den
+    curved = s != 0
+    r2 = jnp.where(curved, -den / (2.0 * jnp.where(curved, s, 1.0)), r1)
+    outside = lambda r: jnp.maximum(jnp.maximum(-r, r - 1.0), 0.0)  # round-off puts a root
+    u = jnp.where(outside(r1) <= outside(r2), r1, r2)  # at a node a few ulps out of the cell
+    u = jnp.clip(jnp.where(mixed, u, 0.0), 0.0, 1.0)
+    # then Newton on the cubic (with `double_roots` every crossing cell is the quadratic, whose
+    # root that already is)
+    c0, c1, c2, c3 = _coefficients(a, b, m0, m1)
+    for _ in range(0 if double_roots else NEWTON_POLISH):
+        f = c0 + u * (c1 + u * (c2 + u * c3))
+        df = c1 + u * (2.0 * c2 + 3.0 * u * c3)
+        ok = mixed & (jnp.abs(df) > 0)
+        u = jnp.clip(u - jnp.where(ok, f / jnp.where(ok, df, 1.0), 0.0), 0.0, 1.0)
+    ucross = jnp.where(mixed, u, 0.0)
     u0 = jnp.where(pb & ~pa, ucross, 0.0)
     u1 = jnp.where(pa & ~pb, ucross, 1.0)
     u1 = jnp.where(both | mixed, u1, 0.0)
-    return a, b, s, pa, pb, both | mixed, u0, u1
+    return a, b, m0, m1, u0, u1
 
 
-def _integral(p, dtheta, weights, cells=None):
-    """The integral itself (`cells`: `_cells(p)`, when the caller already has them)."""
-    a, b, s, pa, pb, wet, u0, u1 = _cells(p) if cells is None else cells
-    um = 0.5 * (u0 + u1)
+def _moments(u0, u1, k_max):
+    """∫_{u0}^{u1} u^k du, k = 0 … k_max."""
+    return [(u1 ** (k + 1) - u0 ** (k + 1)) / (k + 1) for k in range(k_max + 1)]
 
-    def pres(u):
-        return a + (b - a) * u - s * u * (1.0 - u)
 
-    p0 = jnp.where(pa, a, 0.0)
-    p1 = jnp.where(pb, b, 0.0)
-    pm = jnp.where(wet, pres(um), 0.0)
-    scale = (u1 - u0) * dtheta[..., None] / 6.0
+def _weight_moments(w, m, dtheta):
+    """W_i = Δθ·∫ u^i·w(u) du over the wetted part, i = 0 … 3, for the weight w interpolated
+    linearly in each cell."""
+    wa = w[..., :-1]
+    dw = w[..., 1:] - wa
+    dth = jnp.asarray(dtheta)[..., None]
+    return [dth * (wa * m[i] + dw * m[i + 1]) for i in range(4)]
+
+
+def _integral(p, dtheta, weights, double_roots=False, cells=None):
+    """The integral itself (`cells`: `_cells(p, double_roots)`, when the caller already has them):
+    the reconstruction × the linear weight integrated exactly over the wetted part of each cell."""
+    a, b, m0, m1, u0, u1 = _cells(p, double_roots) if cells is None else cells
+    c = _coefficients(a, b, m0, m1)
+    m = _moments(u0, u1, 4)
     out = []
     for w in weights:
-        wa = w[..., :-1]
-        dw = w[..., 1:] - wa
-        cell = scale * (p0 * (wa + u0 * dw) + 4.0 * pm * (wa + um * dw) + p1 * (wa + u1 * dw))
-        out.append(jnp.sum(cell, axis=-1))
+        W = _weight_moments(w, m, dtheta)
+        out.append(jnp.sum(sum(ci * Wi for ci, Wi in zip(c, W)), axis=-1))
     return tuple(out)
 
 
-@jax.custom_jvp
-def _integral_p(p, dtheta, weights):
-    return _integral(p, dtheta, weights)
+@functools.partial(jax.custom_jvp, nondiff_argnums=(3,))
+def _integral_p(p, dtheta, weights, double_roots):
+    return _integral(p, dtheta, weights, double_roots)
 
 
 @functools.partial(_integral_p.defjvp, symbolic_zeros=True)
-def _integral_p_jvp(primals, tangents):
+def _integral_p_jvp(double_roots, primals, tangents):
     """The tangent in p as one weight per node, G, so that d∫ = Σ G·dp: a contraction per tangent
     (autodiff through the root formula materialised some forty cell-sized intermediates per
     tangent; under `jacfwd` over a batch of states that cost 13× the force). The reconstruction
     vanishes at the wetted part's moving ends, so d∫ = ∫_{u0}^{u1} dp(u)·w(u) du·Δθ exactly, with
-    dp(u) = da(1 − u) + db·u − ds·u(1 − u) linear in the node tangents. The rule is plain JAX
-    (G depends on p through u0, u1), so it is differentiated in turn for higher derivatives."""
+    dp(u) linear in the node tangents (through da, db, dM₀, dM₁: `_coefficients`). The rule is
+    plain JAX (G depends on p through u0, u1), so it is differentiated in turn for higher
+    derivatives."""
     p, dtheta, weights = primals
     dp, ddtheta, dweights = tangents
-    cells = _cells(p)
-    out = _integral(p, dtheta, weights, cells)
-    u0, u1 = cells[-2:]
-    m = [(u1 ** (k + 1) - u0 ** (k + 1)) / (k + 1) for k in range(4)]  # ∫ u^k du
-    dth = jnp.asarray(dtheta)[..., None]
-    curvature_t = jax.linear_transpose(_cell_curvature, p)
+    cells = _cells(p, double_roots)
+    out = _integral(p, dtheta, weights, double_roots, cells)
+    m = _moments(*cells[-2:], 4)
+    quadratic = _crossing_cells(p) if double_roots else None
+    curvature_t = jax.linear_transpose(lambda q: _cell_curvatures(q, quadratic), p)
     zero = jnp.zeros(p.shape[:-1] + (1,), p.dtype)
 
     def node_weight(w):
-        wa = w[..., :-1]
-        dw = w[..., 1:] - wa
-        ga = dth * (wa * m[0] + (dw - wa) * m[1] - dw * m[2])  # ∫(1 − u)w
-        gb = dth * (wa * m[1] + dw * m[2])  # ∫u·w
-        gs = dth * (wa * m[1] + (dw - wa) * m[2] - dw * m[3])  # ∫u(1 − u)w
+        # d∫ = Σ_i dc_i·W_i, with dc from `_coefficients`: da → W0 − W1, db → W1,
+        # dM0 → −W1/3 + W2/2 − W3/6, dM1 → −W1/6 + W3/6
+        W0, W1, W2, W3 = _weight_moments(w, m, dtheta)
+        ga, gb = W0 - W1, W1
+        g0 = -W1 / 3.0 + 0.5 * W2 - W3 / 6.0
+        g1 = (W3 - W1) / 6.0
         shape = jnp.broadcast_shapes(ga.shape, p[..., :-1].shape)
-        ga, gb, gs = (jnp.broadcast_to(g, shape) for g in (ga, gb, gs))
-        (g_curv,) = curvature_t(gs)
-        return jnp.concatenate([ga, zero], -1) + jnp.concatenate([zero, gb], -1) - g_curv
+        ga, gb, g0, g1 = (jnp.broadcast_to(g, shape) for g in (ga, gb, g0, g1))
+        (g_curv,) = curvature_t((g0, g1))
+        return jnp.concatenate([ga, zero], -1) + jnp.concatenate([zero, gb], -1) + g_curv
 
     if isinstance(dp, SymbolicZero):
         tangent = [jnp.zeros(o.shape, o.dtype) for o in out]
@@ -131,7 +202,7 @@ def _integral_p_jvp(primals, tangents):
         # formula (the production film has constant tables, so this is not traced there)
         inst = lambda t, x: jnp.zeros_like(x) if isinstance(t, SymbolicZero) else t
         _, extra = jax.jvp(
-            lambda dt, ws: _integral(p, dt, ws),
+            lambda dt, ws: _integral(p, dt, ws, double_roots),
             (dtheta, weights),
             (inst(ddtheta, dtheta), tuple(inst(t, x) for t, x in zip(dweights, weights))),
         )
@@ -139,17 +210,21 @@ def _integral_p_jvp(primals, tangents):
     return out, tuple(tangent)
 
 
-def positive_part_integral(p, dtheta, weights):
+def positive_part_integral(p, dtheta, weights, *, double_roots=False):
     """∫ p⁺(θ) w(θ) dθ along the last axis, on a uniform grid (see the module docstring).
 
     **Arguments:**
     - `p`: node pressures, shape `(..., n + 1)` with n ≥ 2, along θ.
     - `dtheta`: the uniform θ step [rad], broadcastable to `p[..., 0]`.
     - `weights`: node values of each weight, each broadcastable to `p`.
+    - `double_roots`: the field is ≥ 0 and meets its zeros tangentially (the Swift–Stieber
+      rupture, p = ∂p/∂θ = 0), where Newton on the cubic would converge only linearly: the cells
+      with a crossing then use the quadratic with the cell's mean curvature, whose root is closed
+      form.
 
     **Returns:** a tuple, one array of shape `p.shape[:-1]` per weight.
     """
     p = jnp.asarray(p)
     dtheta = jnp.asarray(dtheta, p.dtype)
     weights = tuple(jnp.asarray(w, p.dtype) for w in weights)
-    return _integral_p(p, dtheta, weights)
+    return _integral_p(p, dtheta, weights, bool(double_roots))

@@ -169,9 +169,9 @@ class AbstractReynoldsBearing(AbstractFilmBearing):
 
     The production path is the separable solve (DST-I in x̄, tridiagonal in θ per pad; cyclic for
     the ungrooved 360° film); `solver="reference"` solves the same discrete system as one dense
-    2-D operator with lineax. Gümbel cavitation integrates the positive part of a piecewise-quadratic
-    reconstruction of the pressure with its exact sub-cell zero crossing (`_cavitation.py`), so that second and third
-    derivatives of the force converge with the grid.
+    2-D operator with lineax. Gümbel cavitation integrates the positive part of a piecewise-cubic
+    reconstruction of the pressure with its exact sub-cell zero crossing (`_cavitation.py`), so
+    that second and third derivatives of the force converge with the grid.
 
     **The pad arcs (and grooves) are static geometry**, plain floats in the module's static
     fields, like `grid`: the θ grid and its sines and cosines are then compile-time constants.
@@ -298,7 +298,13 @@ class AbstractReynoldsBearing(AbstractFilmBearing):
         _, _, hmin, p, (dth, cos, sin) = self._pad_solution(
             x, y, vx, vy, omega, solver, half=True, geo=geo, pad_velocity=pad_velocity
         )
-        ix, iy = positive_part_integral(p, dth[:, None], (cos[:, None, :], sin[:, None, :]))
+        # The Swift–Stieber field meets its rupture line with p = ∂p/∂θ = 0: a double root.
+        ix, iy = positive_part_integral(
+            p,
+            dth[:, None],
+            (cos[:, None, :], sin[:, None, :]),
+            double_roots=self.cavitation == "reynolds",
+        )
         n_axial = self.grid[0]
         # Trapezoid in x̄ (p = 0 at both ends); the field is symmetric in x̄, and the weights
         # count each mirrored line twice.
