@@ -23,8 +23,8 @@ crossing located inside each cell.
   crossing point brings that to ±3% and converges (docs/validation.md).
 - **The zero crossing** in a cell whose node values differ in sign starts from the quadratic's
   root (with the cell's mean curvature, in closed form) and is polished by `NEWTON_POLISH` Newton
-  steps on the cubic, which converge from there to round-off; they are plain JAX, so the
-  crossing's derivatives are those of the converged root.
+  steps on the cubic, which converge from there to round-off. Its derivatives are the implicit
+  function theorem's at the converged root (`_root`), to every order.
 - **Double roots** (`double_roots=True`: the Swift–Stieber field, ≥ 0 and meeting its rupture
   line with p = ∂p/∂θ = 0): where the cubic's root is double, Newton converges only linearly and
   the tangent rule's premise (the reconstruction vanishes at the crossing) fails by the leftover
@@ -88,22 +88,14 @@ from the cubic's root (its error in θ falls as h²) and Newton converges quadra
 the third step moves u by ≤ 2e-10 on the production films, the fourth leaves round-off."""
 
 
-def _cells(p, double_roots):
-    """Per cell of the reconstruction: the node values (a, b), the curvatures (M0, M1) and the
-    wetted part [u0, u1] of u ∈ [0, 1] (u0 = u1 = 0 where the cell is dry)."""
-    a = p[..., :-1]
-    b = p[..., 1:]
-    pa = a > 0
-    pb = b > 0
-    both = pa & pb
-    mixed = _crossing_cells(p)
-    m0, m1 = _cell_curvatures(p, mixed if double_roots else None)
-    # The start: the root in [0, 1] of the quadratic with the cell's mean curvature s = (M0 +
-    # M1)/4, s·u² + B·u + a = 0 with B = b − a − s. In the cancellation-free form its roots are
-    # r1 = −2a/(B + sign(B)·√(B² − 4sa)) (a/(a − b) when s = 0) and r2 = a/(s·r1); a sign change
-    # puts exactly one in (0, 1), and r1, the smaller in magnitude, is it unless a peak or dip
-    # about a cell wide puts r1 below 0: the root nearer the cell is taken (r1 on a tie, as when a
-    # node is exactly 0 and both lie in [0, 1]).
+def _quadratic_start(a, b, m0, m1, mixed):
+    """The root in [0, 1] of the quadratic with the cell's mean curvature s = (M0 + M1)/4,
+    s·u² + B·u + a = 0 with B = b − a − s (0 where the cell has no crossing).
+
+    In the cancellation-free form its roots are r1 = −2a/(B + sign(B)·√(B² − 4sa)) (a/(a − b)
+    when s = 0) and r2 = a/(s·r1); a sign change puts exactly one in (0, 1), and r1, the smaller in
+    magnitude, is it unless a peak or dip about a cell wide puts r1 below 0: the root nearer the
+    cell is taken (r1 on a tie, as when a node is exactly 0 and both lie in [0, 1])."""
     s = 0.25 * (m0 + m1)
     big_b = b - a - s
     sgn = jnp.where(big_b >= 0, 1.0, -1.0)
@@ -115,15 +107,50 @@ def _cells(p, double_roots):
     r2 = jnp.where(curved, -den / (2.0 * jnp.where(curved, s, 1.0)), r1)
     outside = lambda r: jnp.maximum(jnp.maximum(-r, r - 1.0), 0.0)  # round-off puts a root
     u = jnp.where(outside(r1) <= outside(r2), r1, r2)  # at a node a few ulps out of the cell
-    u = jnp.clip(jnp.where(mixed, u, 0.0), 0.0, 1.0)
-    # then Newton on the cubic (with `double_roots` every crossing cell is the quadratic, whose
-    # root that already is)
-    c0, c1, c2, c3 = _coefficients(a, b, m0, m1)
-    for _ in range(0 if double_roots else NEWTON_POLISH):
+    return jnp.clip(jnp.where(mixed, u, 0.0), 0.0, 1.0)
+
+
+@functools.partial(jax.custom_jvp, nondiff_argnums=(5,))
+def _root(c0, c1, c2, c3, u, steps):
+    """The root of c0 + c1·u + c2·u² + c3·u³ by `steps` Newton steps from `u` (kept in [0, 1])."""
+    for _ in range(steps):
         f = c0 + u * (c1 + u * (c2 + u * c3))
         df = c1 + u * (2.0 * c2 + 3.0 * u * c3)
-        ok = mixed & (jnp.abs(df) > 0)
+        ok = jnp.abs(df) > 0
         u = jnp.clip(u - jnp.where(ok, f / jnp.where(ok, df, 1.0), 0.0), 0.0, 1.0)
+    return u
+
+
+@_root.defjvp
+def _root_jvp(steps, primals, tangents):
+    """The implicit function theorem at the converged root, du = −(Σ dc_k·u^k)/p'(u): no tangent
+    goes through the start or the Newton steps. The rule is plain JAX in u and the coefficients,
+    so differentiating it again gives the root's higher derivatives exactly (each order a few
+    flops per cell, where autodiff through the steps compounded them)."""
+    c0, c1, c2, c3, _ = primals
+    dc0, dc1, dc2, dc3, _ = tangents
+    u = _root(*primals, steps)
+    df = c1 + u * (2.0 * c2 + 3.0 * u * c3)
+    ok = jnp.abs(df) > 0
+    num = dc0 + u * (dc1 + u * (dc2 + u * dc3))
+    return u, jnp.where(ok, -num / jnp.where(ok, df, 1.0), 0.0)
+
+
+def _cells(p, double_roots):
+    """Per cell of the reconstruction: the node values (a, b), the curvatures (M0, M1) and the
+    wetted part [u0, u1] of u ∈ [0, 1] (u0 = u1 = 0 where the cell is dry)."""
+    a = p[..., :-1]
+    b = p[..., 1:]
+    pa = a > 0
+    pb = b > 0
+    both = pa & pb
+    mixed = _crossing_cells(p)
+    m0, m1 = _cell_curvatures(p, mixed if double_roots else None)
+    # the start (no derivatives: `_root` differentiates the converged root), then Newton on the
+    # cubic (with `double_roots` every crossing cell is the quadratic, whose root the start is)
+    start = _quadratic_start(*jax.lax.stop_gradient((a, b, m0, m1)), mixed)
+    c = _coefficients(a, b, m0, m1)
+    u = _root(*c, start, 0 if double_roots else NEWTON_POLISH)
     ucross = jnp.where(mixed, u, 0.0)
     u0 = jnp.where(pb & ~pa, ucross, 0.0)
     u1 = jnp.where(pa & ~pb, ucross, 1.0)
