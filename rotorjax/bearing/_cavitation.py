@@ -12,26 +12,25 @@ crossing located inside each cell.
   (1 + u)M₁]/6 on u ∈ [0, 1], the cubic spline segment through the two node values a, b whose
   curvature p'' runs linearly from M₀ = δ²p_j to M₁ = δ²p_{j+1}, the second differences at its
   nodes. It is continuous at the nodes, and so is its curvature (except beside the crossing cells
-  under `double_roots`, below). A piecewise-*linear*
-  reconstruction gets second derivatives right but not third ones: the third derivative of
-  ∫p⁺ contains g³·p_θθ/p_θ³ (g = ∂p/∂e at θ₀), and a linear interpolant has p_θθ = 0 inside every
-  cell, so that term is lost at every grid size (d³F/de³ then stalls below the short-bearing
-  value; docs/design.md). A quadratic with one curvature per cell (the mean of the two nodes')
-  keeps the term, but its p_θθ at θ₀ jumps as the crossing passes a node, and near a steep film
-  (the squeeze direction at ε = 0.8, where p_θθ changes fast across the crossing cell) its third
-  derivative scattered by ±20% from one grid to the next. The curvature that varies with the
-  crossing point brings that to ±3% and converges (docs/validation.md).
+  under `double_roots`, below). A piecewise-*linear* reconstruction gets second derivatives right
+  but not third ones: the third derivative of ∫p⁺ contains g³·p_θθ/p_θ³ (g = ∂p/∂e at θ₀), and a
+  linear interpolant has p_θθ = 0 inside every cell, so that term is lost at every grid size
+  (d³F/de³ then stalls below the short-bearing value; docs/design.md). A quadratic with one
+  curvature per cell (the mean of the two nodes') keeps the term, but its p_θθ at θ₀ jumps as the
+  crossing passes a node, and near a steep film (the squeeze direction at ε = 0.8, where p_θθ
+  changes fast across the crossing cell) its third derivative scattered by ±20% from one grid to
+  the next. The curvature that varies with the crossing point brings that to ±3% and converges
+  (docs/validation.md).
 - **The zero crossing** in a cell whose node values differ in sign starts from the quadratic's
   root (with the cell's mean curvature, in closed form) and is polished by `NEWTON_POLISH` Newton
   steps on the cubic, which converge from there to round-off. Its derivatives are the implicit
   function theorem's at the converged root (`_root`), to every order.
-- **Double roots** (`double_roots=True`: the Swift–Stieber field, ≥ 0 and meeting its rupture
-  line with p = ∂p/∂θ = 0): where the cubic's root is double, Newton converges only linearly and
-  the tangent rule's premise (the reconstruction vanishes at the crossing) fails by the leftover
-  residual (one Reynolds-condition static solve of the Lund–Thomsen table then stalled at
-  |F + W|/|W| = 6e-8). Cells with a crossing then take the quadratic with the cell's mean
-  curvature (M₀ = M₁), whose root is closed form; the wet cells keep the cubic, so a film that
-  does not rupture integrates the same under both conditions.
+- **Double roots** (`double_roots=True`: the Swift–Stieber field, ≥ 0 and meeting its rupture line
+  with p = ∂p/∂θ = 0): where the cubic's root is double, Newton converges only linearly and the
+  tangent rule's premise (the reconstruction vanishes at the crossing) fails by the leftover
+  residual, enough to stall a static solve near |F + W|/|W| = 1e-8. Cells with a crossing then
+  take the quadratic with the cell's mean curvature (M₀ = M₁), whose root is closed form; the wet
+  cells keep the cubic, so a film that does not rupture integrates the same under both conditions.
 - **The weights** (cos θ, sin θ) are interpolated linearly in each cell; the integral of
   cubic × linear over the wetted part [u0, u1] is taken exactly from the moments ∫u^k du.
 - **Ties** (a node pressure exactly zero, as happens at h_min and h_max when the journal sits on a
