@@ -244,11 +244,11 @@ def test_cavitation_integral_is_the_positive_part_of_the_reconstruction():
     w = jnp.asarray([0.3, 1.0, -0.5, 2.0, 0.7])
     a, b, m0, m1, u0, u1 = _cells(fields, False)
     c = _coefficients(a, b, m0, m1)
-    cubic = lambda u: c[0] + u * (c[1] + u * (c[2] + u * c[3]))
     crossing = (fields[:, :-1] > 0) ^ (fields[:, 1:] > 0)
     u = jnp.where(fields[:, :-1] > 0, u1, u0)[crossing]  # the wetted part's moving end
+    cu = [x[crossing] for x in c]
     assert np.all((np.asarray(u) > 0) & (np.asarray(u) < 1)), u
-    assert float(jnp.max(jnp.abs(cubic(jnp.where(fields[:, :-1] > 0, u1, u0))[crossing]))) < 1e-14
+    assert float(jnp.max(jnp.abs(cu[0] + u * (cu[1] + u * (cu[2] + u * cu[3]))))) < 1e-14
     um = (np.arange(100_000) + 0.5) / 100_000
     cu = [np.asarray(x)[..., None] for x in c]
     pu = cu[0] + um * (cu[1] + um * (cu[2] + um * cu[3]))

@@ -171,17 +171,21 @@ def _weight_moments(w, m, dtheta):
     return [dth * (wa * m[i] + dw * m[i + 1]) for i in range(4)]
 
 
-def _integral(p, dtheta, weights, double_roots=False, cells=None):
-    """The integral itself (`cells`: `_cells(p, double_roots)`, when the caller already has them):
-    the reconstruction × the linear weight integrated exactly over the wetted part of each cell."""
-    a, b, m0, m1, u0, u1 = _cells(p, double_roots) if cells is None else cells
+def _integral_and_moments(p, dtheta, weights, double_roots):
+    """The integral (one array per weight) and, per weight, its moments W0 … W3, which the
+    tangent rule reuses: the reconstruction × the linear weight integrated exactly over the wetted
+    part of each cell."""
+    a, b, m0, m1, u0, u1 = _cells(p, double_roots)
     c = _coefficients(a, b, m0, m1)
     m = _moments(u0, u1, 4)
-    out = []
-    for w in weights:
-        W = _weight_moments(w, m, dtheta)
-        out.append(jnp.sum(sum(ci * Wi for ci, Wi in zip(c, W)), axis=-1))
-    return tuple(out)
+    moments = [_weight_moments(w, m, dtheta) for w in weights]
+    out = tuple(jnp.sum(sum(ci * Wi for ci, Wi in zip(c, W)), axis=-1) for W in moments)
+    return out, moments
+
+
+def _integral(p, dtheta, weights, double_roots=False):
+    """The integral itself."""
+    return _integral_and_moments(p, dtheta, weights, double_roots)[0]
 
 
 @functools.partial(jax.custom_jvp, nondiff_argnums=(3,))
@@ -200,17 +204,15 @@ def _integral_p_jvp(double_roots, primals, tangents):
     derivatives."""
     p, dtheta, weights = primals
     dp, ddtheta, dweights = tangents
-    cells = _cells(p, double_roots)
-    out = _integral(p, dtheta, weights, double_roots, cells)
-    m = _moments(*cells[-2:], 4)
+    out, moments = _integral_and_moments(p, dtheta, weights, double_roots)
     quadratic = _crossing_cells(p) if double_roots else None
     curvature_t = jax.linear_transpose(lambda q: _cell_curvatures(q, quadratic), p)
     zero = jnp.zeros(p.shape[:-1] + (1,), p.dtype)
 
-    def node_weight(w):
+    def node_weight(W):
         # d∫ = Σ_i dc_i·W_i, with dc from `_coefficients`: da → W0 − W1, db → W1,
         # dM0 → −W1/3 + W2/2 − W3/6, dM1 → −W1/6 + W3/6
-        W0, W1, W2, W3 = _weight_moments(w, m, dtheta)
+        W0, W1, W2, W3 = W
         ga, gb = W0 - W1, W1
         g0 = -W1 / 3.0 + 0.5 * W2 - W3 / 6.0
         g1 = (W3 - W1) / 6.0
@@ -222,7 +224,7 @@ def _integral_p_jvp(double_roots, primals, tangents):
     if isinstance(dp, SymbolicZero):
         tangent = [jnp.zeros(o.shape, o.dtype) for o in out]
     else:
-        tangent = [jnp.sum(node_weight(w) * dp, axis=-1) for w in weights]
+        tangent = [jnp.sum(node_weight(W) * dp, axis=-1) for W in moments]
     if not all(isinstance(t, SymbolicZero) for t in (ddtheta, *dweights)):
         # a grid or weight that depends on the differentiated inputs: its part by autodiff of the
         # formula (the production film has constant tables, so this is not traced there)
